@@ -1,0 +1,107 @@
+cmake_minimum_required(VERSION 3.16)
+project(iwander_cbmpc VERSION 0.1.0 LANGUAGES C CXX)
+
+# Plain CMake on Debian 12's own ROS 1 packages: no catkin. ROS is linked through pkg-config
+# only (see shared/ROS-NOTES.md: find_package of ROS configs drags catkin in).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(IWANDER_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
+option(IWANDER_BUILD_TESTS "Build the test suites" ON)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+function(iwander_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(IWANDER_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# ---- ROS-free core --------------------------------------------------------------------------
+add_library(iwander_cbmpc_core
+  src/core/settings.cpp
+  src/core/kinematics.cpp
+  src/core/admittance_reference.cpp
+  src/core/footprint_cbf.cpp
+  src/core/ocp_model.cpp
+  src/core/slsqp_ocp_solver.cpp
+  src/core/braking.cpp
+  src/core/cbmpc_controller.cpp
+  src/core/variable_admittance.cpp
+  src/core/metrics.cpp
+)
+add_library(iwander_cbmpc::core ALIAS iwander_cbmpc_core)
+target_include_directories(iwander_cbmpc_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(iwander_cbmpc_core PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt)
+set_target_properties(iwander_cbmpc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME iwander_cbmpc_core)
+iwander_warnings(iwander_cbmpc_core)
+
+# ---- C API ----------------------------------------------------------------------------------
+add_library(iwander_cbmpc_capi SHARED src/capi/cbmpc.cpp)
+add_library(iwander_cbmpc::cbmpc ALIAS iwander_cbmpc_capi)
+target_include_directories(iwander_cbmpc_capi PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(iwander_cbmpc_capi PRIVATE iwander_cbmpc_core)
+set_target_properties(iwander_cbmpc_capi PROPERTIES
+  EXPORT_NAME cbmpc OUTPUT_NAME cbmpc
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_definitions(iwander_cbmpc_capi PRIVATE CBMPC_BUILDING_LIBRARY
+  CBMPC_VERSION_STRING="${PROJECT_VERSION}")
+iwander_warnings(iwander_cbmpc_capi)
+
+# ---- tools and benchmarks -------------------------------------------------------------------
+add_executable(cbmpc_solve_instances tools/cbmpc_solve_instances.cpp)
+target_link_libraries(cbmpc_solve_instances PRIVATE iwander_cbmpc_capi nlohmann_json::nlohmann_json)
+iwander_warnings(cbmpc_solve_instances)
+
+add_executable(cbmpc_demo_closed_loop tools/cbmpc_demo_closed_loop.cpp)
+target_link_libraries(cbmpc_demo_closed_loop PRIVATE iwander_cbmpc_core)
+iwander_warnings(cbmpc_demo_closed_loop)
+
+add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
+target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_core)
+iwander_warnings(cbmpc_bench_scaling)
+
+# ---- install and export ---------------------------------------------------------------------
+install(TARGETS iwander_cbmpc_core iwander_cbmpc_capi EXPORT iwander_cbmpcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_bench_scaling
+  RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/iwander_cbmpc)
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)
+install(EXPORT iwander_cbmpcTargets NAMESPACE iwander_cbmpc::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwander_cbmpc)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/iwander_cbmpcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/iwander_cbmpcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwander_cbmpc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/iwander_cbmpcConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/iwander_cbmpcConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/iwander_cbmpcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwander_cbmpc)
+
+# ---- tests ----------------------------------------------------------------------------------
+if(IWANDER_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,83 @@
+// Control barrier functions on the four faces of the rectangular footprint, paper Sec. III-D,
+// with the corrections of paper/NOTES.md.
+//
+//   O = R(theta) (p - q),  R(theta) = [[c, s], [-s, c]]      point p seen from pose (q, theta)
+//   h_j = n_j^T O - d_j,  N = [[1,0],[-1,0],[0,1],[0,-1]],  d = [a, a, b, b]      Eq. (10)
+//
+// Differences from the paper:
+//  - a point is outside the footprint when AT LEAST ONE h_j > 0 (the paper's |O_x| > a AND
+//    |O_y| > b would forbid the regions beside the faces). The barrier of a point is
+//    h = max_j h_j and its active face is the separating one, j* = argmax_j h_j (ties: lowest j).
+//  - dh_j/dtheta = +n_j^T R'(theta) (p - q), R' = J R, J = [[0, 1], [-1, 0]]; the paper's Eq. (11)
+//    prints a minus sign in front of this term.
+//
+// Along the dynamics xdot = g(x, u) of Eq. (2) the rate of a face function is
+//   dh_j/dt = n_j^T (omega J O - v),   v = (vx, vy)
+// (the velocity of a static point seen from the moving body frame), and the CBF row of Eq. (12b)
+// for one point at one horizon step is
+//   r = dh_j/dt + gamma (h_j - h_floor) + s_k >= 0.
+// h_floor is 0 for a point that starts outside the footprint. For a point already inside at the
+// start of the horizon (h_0 < 0) the controller uses h_floor = h_0: the point may never be driven
+// deeper, and every motion that moves it outward stays admissible (escape, not a freeze).
+#pragma once
+
+#include <array>
+
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/types.h"
+
+namespace iwander_cbmpc {
+
+constexpr int kFaceCount = 4;
+enum class Face : int { kFront = 0, kBack = 1, kLeft = 2, kRight = 3 };
+
+/// n_j, the outward normal of face j in the body frame.
+Eigen::Vector2d faceNormal(int face);
+
+class FootprintCbf {
+ public:
+  explicit FootprintCbf(const FootprintSettings& footprint);
+
+  double halfLength() const { return half_length_; }
+  double halfWidth() const { return half_width_; }
+
+  /// d_j of face j [m].
+  double faceOffset(int face) const { return offsets_[face]; }
+
+  /// O = R(theta) (p - q): the start-frame point p in the body frame of pose x.
+  static Point2 bodyFramePoint(const State& x, const Point2& p);
+
+  /// h_j = n_j^T O - d_j for the four faces, O in the body frame.
+  std::array<double, kFaceCount> faceValues(const Point2& body_point) const;
+
+  /// j* = argmax_j h_j, ties to the lowest index.
+  int activeFace(const Point2& body_point) const;
+
+  /// h = max_j h_j: > 0 outside, 0 on the boundary, < 0 inside [m].
+  double barrier(const Point2& body_point) const;
+
+  /// Euclidean distance from the footprint rectangle to the point; minus the penetration
+  /// depth (= barrier) for a point inside [m].
+  double clearance(const Point2& body_point) const;
+
+  /// dh_j/dt = n_j^T (omega J O - v) for the body input u.
+  static double faceRate(const Point2& body_point, const Input& u, int face);
+
+  /// Gradient of h_j with respect to the state: [dh/dq_x, dh/dq_y, dh/dtheta].
+  static Eigen::Vector3d faceGradient(const State& x, const Point2& p, int face);
+
+  /// The CBF row r(x, u) = dh_j/dt + gamma (h_j - h_floor) for start-frame point p (no slack).
+  double row(const State& x, const Input& u, const Point2& p, int face, double gamma,
+             double h_floor) const;
+
+  /// Partial derivatives of row() with respect to x (3) and u (3).
+  void rowGradient(const State& x, const Input& u, const Point2& p, int face, double gamma,
+                   Eigen::Vector3d& d_state, Eigen::Vector3d& d_input) const;
+
+ private:
+  double half_length_;
+  double half_width_;
+  std::array<double, kFaceCount> offsets_;
+};
+
+}  // namespace iwander_cbmpc

@@ -1,0 +1,84 @@
+// The CB-MPC optimal control problem of paper Eq. (12), single shooting in the inputs.
+//
+//   J(u, s) = sum_{k=1..N} ||x_k - x_ref_k||_Q^2 + sum_{k=0..N-1} ||u_k||_R^2
+//           + sum_{k=0..N-1} ||(u_k - 2 u_{k-1} + u_{k-2}) / T^2||_K^2
+//           + sum_{k=0..N-1} (rho_1 s_k + rho_2 s_k^2)                      (cost, Eq. (3))
+//   x_0 = 0, x_{k+1} = x_k + T g(x_k, u_k)                                    (Eq. (2))
+//   r_{k,i} = dh_{j*}/dt (x_k, u_k) + gamma (h_{j*}(x_k) - h_floor_i) + s_k >= 0,
+//             j* = argmax_j h_j(x_k) at the very state checked                   (Eq. (12b))
+//   s_k >= 0,  |u_{k,d}| <= u_max_d
+//
+// u_{-1}, u_{-2} are the last two applied commands, so k = 0, 1 of the jerk term reach into the
+// past. The paper sums the tracking error from k = 0, where it is identically zero (x_0 = x_ref_0
+// = 0); we sum from k = 1 to N so that the final predicted pose is tracked too. The slack
+// penalty is not in the paper: it says neither how the slack is weighted nor that it is shared
+// by all points of a step; we use one slack per step as its Eq. (12b) writes.
+#pragma once
+
+#include <vector>
+
+#include "iwander_cbmpc/core/footprint_cbf.h"
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/types.h"
+
+namespace iwander_cbmpc {
+
+/// The data of one OCP instance, all in the start frame (the base frame at this step).
+struct OcpData {
+  StateTrajectory reference;          ///< x_ref_0 .. x_ref_N (N + 1 poses, x_ref_0 = 0)
+  Input previous_input = Input::Zero();   ///< u_{-1}, the command applied last step
+  Input previous_input2 = Input::Zero();  ///< u_{-2}
+  PointList obstacles;                ///< static points [m]
+  /// h_floor per obstacle (same length as obstacles, or empty for all 0): 0 for a point that
+  /// starts outside, h_0 < 0 for a point already inside the footprint (see footprint_cbf.h).
+  std::vector<double> barrier_floor;
+
+  double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
+};
+
+/// Cached quantities of one rollout; reused by cost and row evaluations.
+struct Rollout {
+  StateTrajectory states;     ///< x_0 .. x_N
+  std::vector<double> cos_theta;  ///< cos(theta_k), k = 0..N-1
+  std::vector<double> sin_theta;
+};
+
+class OcpModel {
+ public:
+  OcpModel(const OcpSettings& ocp, const FootprintSettings& footprint);
+
+  int horizon() const { return horizon_; }
+  double step() const { return step_s_; }
+  const OcpSettings& settings() const { return ocp_; }
+  const FootprintCbf& cbf() const { return cbf_; }
+
+  void computeRollout(const InputSequence& inputs, Rollout& rollout) const;
+
+  /// J(u, s); when the gradient pointers are given, fills dJ/du (N inputs) and dJ/ds (N).
+  double cost(const OcpData& data, const InputSequence& inputs, const std::vector<double>& slack,
+              const Rollout& rollout, InputSequence* grad_inputs,
+              std::vector<double>* grad_slack) const;
+
+  /// Row value without slack for point p at step k with a given face:
+  /// dh_face/dt + gamma (h_face(x_k) - h_floor).
+  double row(const Rollout& rollout, const InputSequence& inputs, int k, const Point2& p, int face,
+             double h_floor) const;
+
+  /// d row / d u_m for m = 0..k (entries m > k are zero and left untouched), written into
+  /// grad[m] for m <= k.
+  void rowGradient(const Rollout& rollout, const InputSequence& inputs, int k, const Point2& p,
+                   int face, double h_floor, InputSequence& grad) const;
+
+  /// Exact constraint violation of (u, s): the largest of (|u| - u_max)+, (-s)+ and
+  /// (-(r_{k,i} + s_k))+ with the active face taken at x_k. 0 when everything holds.
+  double maxViolation(const OcpData& data, const InputSequence& inputs,
+                      const std::vector<double>& slack, const Rollout& rollout) const;
+
+ private:
+  OcpSettings ocp_;
+  FootprintCbf cbf_;
+  int horizon_;
+  double step_s_;
+};
+
+}  // namespace iwander_cbmpc

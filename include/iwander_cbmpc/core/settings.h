@@ -1,0 +1,103 @@
+// Settings of the CB-MPC controller: the one source of truth for every parameter.
+//
+// Defaults are the paper's Table II where the paper gives a value; every other default is
+// marked "not in the paper" with the reason for the value chosen.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace iwander_cbmpc {
+
+/// Admittance model M xdd + D xd = F, diagonal in (x, y, theta). Paper Eq. (1), Table II.
+struct AdmittanceSettings {
+  Eigen::Vector3d mass{20.0, 20.0, 20.0};     ///< M_adm diagonal [kg, kg, kg m^2]
+  Eigen::Vector3d damping{20.0, 20.0, 20.0};  ///< D_adm diagonal [N s/m, N s/m, N m s/rad]
+};
+
+/// Rectangular footprint centred on the base frame. Paper Sec. II: L = 0.9 m, W = 0.8 m.
+struct FootprintSettings {
+  double half_length = 0.45;  ///< a = L/2, along body x [m]
+  double half_width = 0.40;   ///< b = W/2, along body y [m]
+};
+
+/// The optimal control problem of paper Eq. (12) with the slack penalty made explicit.
+struct OcpSettings {
+  int horizon_steps = 20;                          ///< N_c [steps] (Table II)
+  double step_s = 0.1;                             ///< T [s] (Table II)
+  Eigen::Vector3d weight_tracking{15.0, 15.0, 45.0};  ///< Q diagonal on (x, y, theta) (Table II)
+  Eigen::Vector3d weight_effort{25.0, 25.0, 50.0};    ///< R diagonal on (vx, vy, omega) (Table II)
+  Eigen::Vector3d weight_jerk{0.1, 0.1, 0.3};         ///< K diagonal on d2u/dt2 (Table II)
+  double cbf_rate = 1.0;                           ///< gamma [1/s] (Table II; typical 0.2 .. 1.5)
+  /// |u_d| <= input_limit_d [m/s, m/s, rad/s]. Not in the paper: the walker's drive limits,
+  /// equal to the solver benchmark's u_max.
+  Eigen::Vector3d input_limit{1.0, 1.0, 1.5};
+  /// rho_1 s + rho_2 s^2 per step. Not in the paper (it does not say how the slack is
+  /// penalised); 1e4 makes the penalty exact: the slack stays 0 while the hard problem is
+  /// feasible, because every CBF multiplier seen in practice is far below rho_1.
+  double slack_weight_linear = 1e4;
+  double slack_weight_quadratic = 1e4;
+  int max_obstacles = 20;                          ///< N_obs, points entering the OCP (Sec. II-A)
+};
+
+/// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.
+struct SolverSettings {
+  /// Tolerance NLopt applies to each inner inequality row [same unit as the row, m/s].
+  double inner_constraint_tolerance = 1e-8;
+  /// The returned plan must satisfy every exact CBF row to this plus its slack [m/s].
+  double feasibility_tolerance = 1e-6;
+  /// Relative change of the cost at which one inner SLSQP solve stops.
+  double relative_cost_tolerance = 1e-9;
+  int max_inner_iterations = 200;   ///< SLSQP iterations per inner solve
+  int max_outer_iterations = 12;    ///< working-set updates per step
+  /// Wall-clock budget of one step [s]; well inside the control period T.
+  double max_solve_time_s = 0.05;
+  /// A CBF row whose value at the warm-start rollout is below this enters the first working
+  /// set [m/s]; rows above it are only checked.
+  double working_set_margin = 0.05;
+  /// An input bound enters the working set when |u| exceeds this fraction of the limit.
+  double bound_activation_ratio = 0.95;
+};
+
+/// The braking profile used whenever the optimiser's answer cannot be trusted. Not in the
+/// paper. Values are gentle enough for a frail user standing in the frame.
+struct BrakingSettings {
+  Eigen::Vector3d deceleration{1.0, 1.0, 2.0};  ///< |du/dt| limit [m/s^2, m/s^2, rad/s^2]
+  Eigen::Vector3d jerk{4.0, 4.0, 8.0};          ///< |d2u/dt2| limit [m/s^3, m/s^3, rad/s^3]
+};
+
+/// Variable-admittance baseline (AC) of paper Sec. III-E. D_max, d_0, d_min from Table II;
+/// the paper tuned M, D per subject (PBO) and does not give them, so the AC starts from the
+/// CB-MPC's admittance.
+struct VariableAdmittanceSettings {
+  AdmittanceSettings admittance;
+  double max_extra_damping = 400.0;  ///< D_max [N s/m]
+  double activation_distance = 0.8;  ///< d_0: no extra damping beyond it [m]
+  double saturation_distance = 0.1;  ///< d_min: full extra damping inside it [m]
+};
+
+/// One violated bound: the settings key (e.g. "ocp.horizon_steps") and what is wrong with it.
+struct SettingsViolation {
+  std::string key;
+  std::string message;
+};
+
+/// Everything the CB-MPC controller needs.
+struct CbmpcSettings {
+  AdmittanceSettings admittance;
+  FootprintSettings footprint;
+  OcpSettings ocp;
+  SolverSettings solver;
+  BrakingSettings braking;
+
+  /// Every violated bound, one entry each; empty when the settings are usable.
+  std::vector<SettingsViolation> validate() const;
+};
+
+std::vector<SettingsViolation> validate(const VariableAdmittanceSettings& settings);
+
+/// "key: message" lines joined by "; ", for logs and error strings.
+std::string describe(const std::vector<SettingsViolation>& violations);
+
+}  // namespace iwander_cbmpc

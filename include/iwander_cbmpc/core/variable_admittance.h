@@ -1,0 +1,44 @@
+// The variable-admittance baseline (AC) of paper Sec. III-E, with the correction of
+// paper/NOTES.md: the extra damping is a sum of unit projections onto the obstacle directions,
+//   D = D_adm + dD,  dD = sum_i alpha_i dp_hat_i dp_hat_i^T                  (planar 2x2 block)
+//   alpha_i = D_max w_d(d_i) g_dir,  g_dir = max(0, u_hat^T dp_hat_i),
+//   w_d(d) = 1 for d <= d_min, (d_0 - d) / (d_0 - d_min) for d_min < d < d_0, 0 for d >= d_0.
+// The paper prints dp_i dp_hat_i^T, which carries metres and is not symmetric.
+// dp_i is the obstacle point relative to the base centre (as in the paper); d_i is its
+// Euclidean distance to the footprint rectangle (the paper's d_min = 0.1 m is only reachable
+// when measured from the footprint, not from the centre). u_hat is the direction of the
+// current planar velocity; at rest (|u| below 1e-6 m/s) g_dir = 0 and no damping is added.
+// The yaw channel keeps its nominal damping.
+//
+// The model M vdot + D v = F is advanced over one period with implicit Euler,
+//   (M + T D) v_{k+1} = M v_k + T F,
+// because D_max = 400 with M = 20 and T = 0.1 makes explicit Euler unstable (T D / M = 2).
+#pragma once
+
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/types.h"
+
+namespace iwander_cbmpc {
+
+class VariableAdmittance {
+ public:
+  /// `settings` must pass validate(); throws std::invalid_argument otherwise.
+  VariableAdmittance(const VariableAdmittanceSettings& settings, const FootprintSettings& footprint,
+                     const Eigen::Vector3d& input_limit);
+
+  /// dD (2x2, [N s/m]) for the planar velocity `velocity` and the points (base frame).
+  Eigen::Matrix2d extraDamping(const Input& velocity, const PointList& obstacles) const;
+
+  /// One period T: the next command from the current one, the wrench and the points.
+  /// Non-finite input gives a zero command (the caller brakes). The result is clipped to
+  /// +-input_limit per channel.
+  Input step(const Input& velocity, const Wrench& wrench, const PointList& obstacles,
+             double step_s) const;
+
+ private:
+  VariableAdmittanceSettings settings_;
+  FootprintSettings footprint_;
+  Eigen::Vector3d input_limit_;
+};
+
+}  // namespace iwander_cbmpc

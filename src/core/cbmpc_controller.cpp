@@ -1,0 +1,270 @@
+#include "iwander_cbmpc/core/cbmpc_controller.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "iwander_cbmpc/core/admittance_reference.h"
+#include "iwander_cbmpc/core/braking.h"
+
+namespace iwander_cbmpc {
+
+const char* toString(StepOutcome outcome) {
+  switch (outcome) {
+    case StepOutcome::kSolved: return "solved";
+    case StepOutcome::kSolvedWithSlack: return "solved with slack";
+    case StepOutcome::kFallback: return "fallback";
+  }
+  return "unknown";
+}
+
+const char* toString(FallbackReason reason) {
+  switch (reason) {
+    case FallbackReason::kNone: return "none";
+    case FallbackReason::kInvalidInput: return "invalid input";
+    case FallbackReason::kSolverFailure: return "solver failure";
+    case FallbackReason::kTimeLimit: return "time limit";
+    case FallbackReason::kNonFinite: return "non-finite solver output";
+    case FallbackReason::kRecheckFailed: return "plan failed the exact re-check";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const CbmpcSettings& requireValid(const CbmpcSettings& settings) {
+  const auto violations = settings.validate();
+  if (!violations.empty()) {
+    throw std::invalid_argument("invalid CB-MPC settings: " + describe(violations));
+  }
+  return settings;
+}
+
+// A slack below this is numerical noise of the slack formulation, not a relaxed row [m/s].
+constexpr double kSlackInUse = 1e-9;
+
+}  // namespace
+
+CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<OcpSolver> solver)
+    : settings_(requireValid(settings)),
+      model_(settings_.ocp, settings_.footprint),
+      solver_(solver ? std::move(solver)
+                     : makeSlsqpSolver(model_, settings_.solver, settings_.ocp.max_obstacles)) {
+  const int n = settings_.ocp.horizon_steps;
+  const std::size_t max_points = static_cast<std::size_t>(settings_.ocp.max_obstacles);
+  data_.reference.reserve(n + 1);
+  data_.obstacles.reserve(max_points);
+  data_.barrier_floor.reserve(max_points);
+  warm_.assign(n, Input::Zero());
+  result_.plan.reserve(n);
+  result_.predicted.reserve(n + 1);
+  result_.reference.reserve(n + 1);
+  result_.slack.reserve(n);
+  result_.active_faces.reserve(n * max_points);
+  solution_.inputs.reserve(n);
+}
+
+void CbmpcController::reset() {
+  previous_input_.setZero();
+  previous_input2_.setZero();
+  std::fill(warm_.begin(), warm_.end(), Input::Zero());
+  result_ = StepResult();
+}
+
+std::string CbmpcController::validateObstacles(const PointList& points) const {
+  if (static_cast<int>(points.size()) > settings_.ocp.max_obstacles) {
+    return std::to_string(points.size()) + " obstacle points, at most ocp.max_obstacles = " +
+           std::to_string(settings_.ocp.max_obstacles);
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return "obstacle point " + std::to_string(i) + " is not finite";
+  }
+  return {};
+}
+
+const StepResult& CbmpcController::step(const StepInput& input) {
+  const auto start = Clock::now();
+  const int n = settings_.ocp.horizon_steps;
+  std::string invalid;
+  if (!input.wrench.allFinite()) invalid = "wrench is not finite";
+  else if (!input.velocity.allFinite()) invalid = "measured velocity is not finite";
+  else invalid = validateObstacles(input.obstacles);
+
+  if (!invalid.empty()) {
+    data_.obstacles.clear();
+    data_.barrier_floor.clear();
+    data_.reference.assign(n + 1, State::Zero());
+    brake(FallbackReason::kInvalidInput, invalid);
+  } else {
+    admittanceReference(settings_.admittance, input.wrench, input.velocity, settings_.ocp.step_s,
+                        n, data_.reference);
+    data_.previous_input = previous_input_;
+    data_.previous_input2 = previous_input2_;
+    data_.obstacles = input.obstacles;
+    // A point already inside the footprint may not be driven deeper (footprint_cbf.h).
+    data_.barrier_floor.resize(data_.obstacles.size());
+    for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
+      const double h0 = model_.cbf().barrier(data_.obstacles[i]);
+      data_.barrier_floor[i] = std::min(h0, 0.0);
+    }
+    solveAndCheck(warm_);
+  }
+
+  if (result_.outcome == StepOutcome::kFallback) {
+    std::fill(warm_.begin(), warm_.end(), Input::Zero());
+  } else {
+    // The warm start of the next step: this plan shifted by one step, last input repeated.
+    for (int k = 0; k + 1 < n; ++k) warm_[k] = result_.plan[k + 1];
+    warm_[n - 1] = result_.plan[n - 1];
+  }
+  previous_input2_ = previous_input_;
+  previous_input_ = result_.command;
+  result_.solve_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return result_;
+}
+
+const StepResult& CbmpcController::solve(const OcpData& data, const InputSequence& warm) {
+  const auto start = Clock::now();
+  const int n = settings_.ocp.horizon_steps;
+  data_ = data;
+  std::string invalid = validateObstacles(data.obstacles);
+  if (invalid.empty() && static_cast<int>(data.reference.size()) != n + 1) {
+    invalid = "reference has " + std::to_string(data.reference.size()) + " poses, expected N + 1";
+  }
+  if (invalid.empty() && !data.barrier_floor.empty() &&
+      data.barrier_floor.size() != data.obstacles.size()) {
+    invalid = "barrier_floor must be empty or have one entry per obstacle";
+  }
+  if (invalid.empty() && !(data.previous_input.allFinite() && data.previous_input2.allFinite())) {
+    invalid = "previous inputs are not finite";
+  }
+  for (std::size_t k = 0; invalid.empty() && k < data.reference.size(); ++k) {
+    if (!data.reference[k].allFinite()) invalid = "reference is not finite";
+  }
+  if (invalid.empty() && !warm.empty() && static_cast<int>(warm.size()) != n) {
+    invalid = "warm start has " + std::to_string(warm.size()) + " inputs, expected N";
+  }
+  if (!invalid.empty()) {
+    data_.obstacles.clear();
+    data_.barrier_floor.clear();
+    data_.reference.assign(n + 1, State::Zero());
+    previous_input_ = data.previous_input.allFinite() ? data.previous_input : Input::Zero();
+    previous_input2_ = data.previous_input2.allFinite() ? data.previous_input2 : Input::Zero();
+    brake(FallbackReason::kInvalidInput, invalid);
+  } else {
+    previous_input_ = data.previous_input;
+    previous_input2_ = data.previous_input2;
+    solveAndCheck(warm.empty() ? InputSequence(n, Input::Zero()) : warm);
+  }
+  result_.solve_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return result_;
+}
+
+void CbmpcController::solveAndCheck(const InputSequence& warm) {
+  solver_->solve(data_, warm, solution_);
+
+  result_.iterations = solution_.evaluations;
+  result_.inner_solves = solution_.inner_solves;
+  result_.working_rows = solution_.max_working_rows;
+  result_.max_multiplier_sum = solution_.max_multiplier_sum;
+
+  const int n = settings_.ocp.horizon_steps;
+  bool finite = static_cast<int>(solution_.inputs.size()) == n &&
+                static_cast<int>(solution_.slack.size()) == n;
+  for (std::size_t k = 0; finite && k < solution_.inputs.size(); ++k) {
+    finite = solution_.inputs[k].allFinite() && std::isfinite(solution_.slack[k]);
+  }
+  if (!finite) {
+    brake(FallbackReason::kNonFinite, "solver returned non-finite or mis-sized numbers");
+    return;
+  }
+  // Never trust the solver's own verdict: roll out and check every exact row here.
+  Rollout& rollout = solution_.rollout;
+  model_.computeRollout(solution_.inputs, rollout);
+  const double violation = model_.maxViolation(data_, solution_.inputs, solution_.slack, rollout);
+  const bool settled = solution_.status == SolveStatus::kConverged ||
+                       solution_.status == SolveStatus::kOuterLimit;
+  if (!settled) {
+    const auto reason = solution_.status == SolveStatus::kTimeLimit
+                            ? FallbackReason::kTimeLimit
+                            : FallbackReason::kSolverFailure;
+    brake(reason, std::string(toString(solution_.status)) + ": " + solution_.message);
+    return;
+  }
+  if (!(violation <= settings_.solver.feasibility_tolerance)) {
+    brake(FallbackReason::kRecheckFailed,
+          "plan violates a constraint by " + std::to_string(violation));
+    return;
+  }
+
+  result_.plan = solution_.inputs;
+  result_.predicted = rollout.states;
+  result_.slack = solution_.slack;
+  result_.max_slack = *std::max_element(result_.slack.begin(), result_.slack.end());
+  result_.command = result_.plan[0];
+  result_.outcome =
+      result_.max_slack > kSlackInUse ? StepOutcome::kSolvedWithSlack : StepOutcome::kSolved;
+  result_.reason = FallbackReason::kNone;
+  result_.message = solution_.status == SolveStatus::kOuterLimit
+                        ? "working set did not settle; feasible plan used"
+                        : std::string();
+  result_.max_violation = violation;
+  result_.cost = solution_.cost;
+  fillGeometry();
+}
+
+void CbmpcController::brake(FallbackReason reason, const std::string& message) {
+  const int n = settings_.ocp.horizon_steps;
+  result_.command = brakingCommand(settings_.braking, previous_input_, previous_input2_,
+                                   settings_.ocp.step_s);
+  result_.outcome = StepOutcome::kFallback;
+  result_.reason = reason;
+  result_.message = message;
+  // The braking profile continued over the horizon, for display and for the caller's checks.
+  result_.plan.resize(n);
+  Input u1 = previous_input_;
+  Input u2 = previous_input2_;
+  result_.plan[0] = result_.command;
+  for (int k = 1; k < n; ++k) {
+    u2 = u1;
+    u1 = result_.plan[k - 1];
+    result_.plan[k] = brakingCommand(settings_.braking, u1, u2, settings_.ocp.step_s);
+  }
+  solution_.inputs = result_.plan;
+  model_.computeRollout(result_.plan, solution_.rollout);
+  result_.predicted = solution_.rollout.states;
+  result_.slack.assign(n, 0.0);
+  result_.max_slack = 0.0;
+  result_.max_violation = model_.maxViolation(data_, result_.plan, result_.slack,
+                                              solution_.rollout);
+  result_.cost = 0.0;
+  fillGeometry();
+}
+
+void CbmpcController::fillGeometry() {
+  const int n = settings_.ocp.horizon_steps;
+  const FootprintCbf& cbf = model_.cbf();
+  const std::size_t points = data_.obstacles.size();
+  result_.reference = data_.reference;
+  result_.point_count = static_cast<int>(points);
+  result_.active_faces.resize(static_cast<std::size_t>(n) * points);
+  result_.min_clearance = std::numeric_limits<double>::infinity();
+  result_.min_predicted_barrier = std::numeric_limits<double>::infinity();
+  result_.intrusions = 0;
+  for (std::size_t i = 0; i < points; ++i) {
+    const Point2& p = data_.obstacles[i];
+    result_.min_clearance = std::min(result_.min_clearance, cbf.clearance(p));
+    if (cbf.barrier(p) < 0.0) ++result_.intrusions;
+    for (int k = 0; k < n; ++k) {
+      const Point2 o = FootprintCbf::bodyFramePoint(result_.predicted[k], p);
+      result_.active_faces[static_cast<std::size_t>(k) * points + i] = cbf.activeFace(o);
+      result_.min_predicted_barrier = std::min(result_.min_predicted_barrier, cbf.barrier(o));
+    }
+  }
+}
+
+}  // namespace iwander_cbmpc

@@ -1,0 +1,103 @@
+#include "iwander_cbmpc/core/settings.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace iwander_cbmpc {
+namespace {
+
+class Checker {
+ public:
+  explicit Checker(std::vector<SettingsViolation>& out) : out_(out) {}
+
+  // NaN fails every comparison, so each check is written as "holds", not "fails".
+  void positive(const std::string& key, double v, const char* unit) {
+    if (!(std::isfinite(v) && v > 0.0)) add(key, v, std::string("must be finite and > 0 ") + unit);
+  }
+  void nonNegative(const std::string& key, double v, const char* unit) {
+    if (!(std::isfinite(v) && v >= 0.0)) add(key, v, std::string("must be finite and >= 0 ") + unit);
+  }
+  void positive3(const std::string& key, const Eigen::Vector3d& v, const char* unit) {
+    for (int d = 0; d < 3; ++d) positive(key + "[" + std::to_string(d) + "]", v[d], unit);
+  }
+  void nonNegative3(const std::string& key, const Eigen::Vector3d& v, const char* unit) {
+    for (int d = 0; d < 3; ++d) nonNegative(key + "[" + std::to_string(d) + "]", v[d], unit);
+  }
+  void intRange(const std::string& key, int v, int lo, int hi) {
+    if (v < lo || v > hi) {
+      add(key, v, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+  }
+  void add(const std::string& key, double v, const std::string& why) {
+    std::ostringstream os;
+    os << "is " << v << ", " << why;
+    out_.push_back({key, os.str()});
+  }
+
+ private:
+  std::vector<SettingsViolation>& out_;
+};
+
+void checkAdmittance(Checker& c, const std::string& prefix, const AdmittanceSettings& a) {
+  c.positive3(prefix + "mass", a.mass, "[kg, kg, kg m^2]");
+  c.positive3(prefix + "damping", a.damping, "[N s/m, N s/m, N m s/rad]");
+}
+
+}  // namespace
+
+std::vector<SettingsViolation> CbmpcSettings::validate() const {
+  std::vector<SettingsViolation> out;
+  Checker c(out);
+  checkAdmittance(c, "admittance.", admittance);
+  c.positive("footprint.half_length", footprint.half_length, "[m]");
+  c.positive("footprint.half_width", footprint.half_width, "[m]");
+  // 200 steps is far beyond any useful horizon; the bound keeps allocations sane.
+  c.intRange("ocp.horizon_steps", ocp.horizon_steps, 2, 200);
+  c.positive("ocp.step_s", ocp.step_s, "[s]");
+  c.positive3("ocp.weight_tracking", ocp.weight_tracking, "");
+  c.positive3("ocp.weight_effort", ocp.weight_effort, "");
+  c.nonNegative3("ocp.weight_jerk", ocp.weight_jerk, "");
+  c.positive("ocp.cbf_rate", ocp.cbf_rate, "[1/s]");
+  c.positive3("ocp.input_limit", ocp.input_limit, "[m/s, m/s, rad/s]");
+  c.nonNegative("ocp.slack_weight_linear", ocp.slack_weight_linear, "");
+  c.positive("ocp.slack_weight_quadratic", ocp.slack_weight_quadratic, "");
+  c.intRange("ocp.max_obstacles", ocp.max_obstacles, 0, 1000);
+  c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
+  c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");
+  c.positive("solver.relative_cost_tolerance", solver.relative_cost_tolerance, "");
+  c.intRange("solver.max_inner_iterations", solver.max_inner_iterations, 1, 100000);
+  c.intRange("solver.max_outer_iterations", solver.max_outer_iterations, 1, 1000);
+  c.positive("solver.max_solve_time_s", solver.max_solve_time_s, "[s]");
+  c.nonNegative("solver.working_set_margin", solver.working_set_margin, "[m/s]");
+  if (!(solver.bound_activation_ratio > 0.0 && solver.bound_activation_ratio <= 1.0)) {
+    c.add("solver.bound_activation_ratio", solver.bound_activation_ratio, "must be in (0, 1]");
+  }
+  c.positive3("braking.deceleration", braking.deceleration, "[m/s^2, m/s^2, rad/s^2]");
+  c.positive3("braking.jerk", braking.jerk, "[m/s^3, m/s^3, rad/s^3]");
+  return out;
+}
+
+std::vector<SettingsViolation> validate(const VariableAdmittanceSettings& s) {
+  std::vector<SettingsViolation> out;
+  Checker c(out);
+  checkAdmittance(c, "admittance.", s.admittance);
+  c.nonNegative("max_extra_damping", s.max_extra_damping, "[N s/m]");
+  c.nonNegative("saturation_distance", s.saturation_distance, "[m]");
+  c.positive("activation_distance", s.activation_distance, "[m]");
+  if (std::isfinite(s.activation_distance) && std::isfinite(s.saturation_distance) &&
+      !(s.activation_distance > s.saturation_distance)) {
+    c.add("activation_distance", s.activation_distance, "must exceed saturation_distance");
+  }
+  return out;
+}
+
+std::string describe(const std::vector<SettingsViolation>& violations) {
+  std::string text;
+  for (const auto& v : violations) {
+    if (!text.empty()) text += "; ";
+    text += v.key + " " + v.message;
+  }
+  return text;
+}
+
+}  // namespace iwander_cbmpc

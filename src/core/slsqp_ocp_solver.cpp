@@ -1,0 +1,587 @@
+// Working-set SLSQP solver of the CB-MPC OCP.
+//
+// Plain single-shooting SLSQP on this problem stalls far from the optimum and cycles when the
+// argmax face of a point switches between iterates. Each step below fixes one of those:
+//
+// 1. Preconditioning. Per input channel d the inputs are u_d = G_d y_d with G_d = L_d^{-T} and
+//    L_d L_d^T = the constant part of the Hessian (effort + jerk + Gauss-Newton tracking at
+//    theta = 0). SLSQP starts its BFGS from the identity, which is then nearly exact.
+// 2. Checked working set. Only CBF rows close to binding at the warm start enter the first
+//    SLSQP run. After every run all N x N_obs rows are evaluated under the exact definition
+//    (face = argmax at the predicted state); violated rows join and SLSQP runs again.
+// 3. Frozen faces. Inside one run each working row keeps its face, so the inner problem is
+//    smooth. A row whose argmax face changed is re-faced only if it matters (it was binding or
+//    is now violated); a row that flips back to a face it had before keeps both faces, which
+//    bounds the cycling.
+// 4. Input bounds enter the working set only when an input comes near its limit.
+// 5. No slack while the hard problem is feasible: u = 0 always is (every row reduces to
+//    gamma (h_0 - h_floor) >= 0), so the inner problem drops the N slacks. A multiplier estimate
+//    at the solution certifies that s = 0 is optimal for the penalised problem (the summed
+//    multipliers of each step below rho_1); otherwise the slack formulation is solved.
+// 6. With frozen faces a row is affine in the obstacle point, so among points sharing a face at
+//    a step only the vertices of their convex hull can bind; only those enter SLSQP.
+// The exact check of step 2 is the guarantee; steps 3 to 6 only decide what SLSQP sees.
+#include <nlopt.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include "iwander_cbmpc/core/ocp_solver.h"
+
+namespace iwander_cbmpc {
+
+const char* toString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged: return "converged";
+    case SolveStatus::kOuterLimit: return "working set did not settle";
+    case SolveStatus::kTimeLimit: return "time limit";
+    case SolveStatus::kNumericalFailure: return "numerical failure";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct CbfRow {
+  int k;
+  int point;
+  int face;
+};
+
+struct BoundRow {
+  int k;
+  int channel;
+  double sign;  // +1: u <= u_max, -1: -u <= u_max
+};
+
+// Convex hull vertices (Andrew's monotone chain, collinear points dropped) of pts[idx].
+void hullVertices(const PointList& pts, std::vector<int>& idx, std::vector<int>& hull) {
+  hull.clear();
+  if (idx.size() <= 2) {
+    hull = idx;
+    return;
+  }
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+    return pts[a].x() < pts[b].x() || (pts[a].x() == pts[b].x() && pts[a].y() < pts[b].y());
+  });
+  auto cross = [&](int o, int a, int b) {
+    return (pts[a].x() - pts[o].x()) * (pts[b].y() - pts[o].y()) -
+           (pts[a].y() - pts[o].y()) * (pts[b].x() - pts[o].x());
+  };
+  std::vector<int>& h = hull;
+  h.resize(2 * idx.size());
+  std::size_t n = 0;
+  for (int i : idx) {
+    while (n >= 2 && cross(h[n - 2], h[n - 1], i) <= 0.0) --n;
+    h[n++] = i;
+  }
+  for (std::size_t t = idx.size() - 1, lower = n + 1; t-- > 0;) {
+    const int i = idx[t];
+    while (n >= lower && cross(h[n - 2], h[n - 1], i) <= 0.0) --n;
+    h[n++] = i;
+  }
+  h.resize(n > 1 ? n - 1 : n);  // the last point repeats the first
+}
+
+class SlsqpOcpSolver final : public OcpSolver {
+ public:
+  SlsqpOcpSolver(const OcpModel& model, const SolverSettings& settings, int max_obstacles)
+      : model_(model), settings_(settings), n_(model.horizon()), max_points_(max_obstacles) {
+    buildPreconditioner();
+    opt_hard_ = nlopt_create(NLOPT_LD_SLSQP, 3 * n_);
+    opt_slack_ = nlopt_create(NLOPT_LD_SLSQP, 4 * n_);
+    for (nlopt_opt opt : {opt_hard_, opt_slack_}) {
+      nlopt_set_min_objective(opt, &SlsqpOcpSolver::objective, this);
+      nlopt_set_ftol_rel(opt, settings_.relative_cost_tolerance);
+      nlopt_set_maxeval(opt, settings_.max_inner_iterations);
+    }
+    const std::size_t cells = static_cast<std::size_t>(n_) * max_points_;
+    face_mask_.assign(cells, 0);
+    face_history_.assign(cells, 0);
+    inputs_.resize(n_);
+    grad_u_.resize(n_);
+    row_grad_.resize(n_);
+    slack_.assign(n_, 0.0);
+    x_.assign(4 * n_, 0.0);
+    last_x_.assign(4 * n_, std::numeric_limits<double>::quiet_NaN());
+    const std::size_t max_rows = cells * kFaceCount + 6 * static_cast<std::size_t>(n_);
+    tolerances_.assign(max_rows, settings_.inner_constraint_tolerance);
+    cbf_rows_.reserve(cells * kFaceCount);
+    bound_rows_.reserve(6 * static_cast<std::size_t>(n_));
+    group_.reserve(max_points_);
+    hull_.reserve(2 * static_cast<std::size_t>(max_points_));
+  }
+
+  ~SlsqpOcpSolver() override {
+    nlopt_destroy(opt_hard_);
+    nlopt_destroy(opt_slack_);
+  }
+
+  SlsqpOcpSolver(const SlsqpOcpSolver&) = delete;
+  SlsqpOcpSolver& operator=(const SlsqpOcpSolver&) = delete;
+
+  void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
+    start_ = Clock::now();
+    data_ = &data;
+    sol.status = SolveStatus::kNumericalFailure;
+    sol.message.clear();
+    sol.used_slack = false;
+    sol.evaluations = 0;
+    sol.inner_solves = 0;
+    sol.max_working_rows = 0;
+    sol.max_multiplier_sum = 0.0;
+    evaluations_ = 0;
+
+    const int points = static_cast<int>(data.obstacles.size());
+    if (points > max_points_ || static_cast<int>(warm.size()) != n_ ||
+        static_cast<int>(data.reference.size()) != n_ + 1) {
+      sol.message = "OCP data does not match the solver's dimensions";
+      finish(sol, zeroInputs());
+      return;
+    }
+
+    // Warm start, clipped into the input box (SLSQP may start infeasible, but not outside the
+    // region where the bounds were left out of the working set).
+    for (int k = 0; k < n_; ++k) {
+      inputs_[k] = warm[k].cwiseMax(-model_.settings().input_limit)
+                       .cwiseMin(model_.settings().input_limit);
+      if (!inputs_[k].allFinite()) inputs_[k].setZero();
+    }
+    std::fill(slack_.begin(), slack_.end(), 0.0);
+    initialiseWorkingSet(points);
+
+    bool settled = runWorkingSetLoop(sol, /*with_slack=*/false);
+    if (settled && !checkSlackCertificate(sol)) {
+      // The penalised problem prefers a positive slack somewhere: solve it with the slack.
+      sol.used_slack = true;
+      settled = runWorkingSetLoop(sol, /*with_slack=*/true);
+    }
+    if (!settled && sol.status == SolveStatus::kNumericalFailure && !timeUp()) {
+      // One retry of the hard problem from u = 0, which is feasible by construction.
+      for (auto& u : inputs_) u.setZero();
+      std::fill(slack_.begin(), slack_.end(), 0.0);
+      sol.used_slack = false;
+      settled = runWorkingSetLoop(sol, /*with_slack=*/false);
+    }
+    if (settled) sol.status = SolveStatus::kConverged;
+    finish(sol, inputs_);
+  }
+
+ private:
+  // ---- preconditioning --------------------------------------------------------------------
+  void buildPreconditioner() {
+    const double t = model_.step();
+    const OcpSettings& ocp = model_.settings();
+    Eigen::MatrixXd second_diff = Eigen::MatrixXd::Zero(n_, n_);  // jerk rows without history
+    for (int k = 0; k < n_; ++k) {
+      second_diff(k, k) = 1.0;
+      if (k >= 1) second_diff(k, k - 1) = -2.0;
+      if (k >= 2) second_diff(k, k - 2) = 1.0;
+    }
+    // x_k = T sum_{m<k} u_m at theta = 0 (k = 1..N): lower-triangular ones.
+    const Eigen::MatrixXd sum = Eigen::MatrixXd::Ones(n_, n_).triangularView<Eigen::Lower>();
+    for (int d = 0; d < 3; ++d) {
+      const Eigen::MatrixXd hessian =
+          2.0 * (ocp.weight_effort[d] * Eigen::MatrixXd::Identity(n_, n_) +
+                 ocp.weight_jerk[d] / std::pow(t, 4) * second_diff.transpose() * second_diff +
+                 ocp.weight_tracking[d] * t * t * sum.transpose() * sum);
+      const Eigen::LLT<Eigen::MatrixXd> llt(hessian);
+      const Eigen::MatrixXd l = llt.matrixL();
+      lt_[d] = l.transpose();                                   // y = L^T u
+      g_[d] = l.transpose().triangularView<Eigen::Upper>().solve(
+          Eigen::MatrixXd::Identity(n_, n_));                   // u = L^{-T} y
+    }
+    const double rho2 = ocp.slack_weight_quadratic;
+    slack_scale_ = std::sqrt(std::max(2.0 * rho2, 1.0));        // sigma = s * scale
+  }
+
+  void encode(const InputSequence& u, const std::vector<double>& s, double* x) const {
+    for (int d = 0; d < 3; ++d) {
+      for (int k = 0; k < n_; ++k) {
+        double y = 0.0;
+        for (int m = k; m < n_; ++m) y += lt_[d](k, m) * u[m][d];
+        x[d * n_ + k] = y;
+      }
+    }
+    for (int k = 0; k < n_; ++k) x[3 * n_ + k] = s[k] * slack_scale_;
+  }
+
+  // Decodes x into inputs_/slack_ and recomputes the rollout unless x is the last one seen
+  // (SLSQP evaluates the objective and the constraints at the same point).
+  void decode(unsigned nx, const double* x) {
+    if (std::memcmp(x, last_x_.data(), nx * sizeof(double)) == 0 && nx == last_nx_) return;
+    std::memcpy(last_x_.data(), x, nx * sizeof(double));
+    last_nx_ = nx;
+    for (int d = 0; d < 3; ++d) {
+      for (int k = 0; k < n_; ++k) {
+        double u = 0.0;
+        for (int m = k; m < n_; ++m) u += g_[d](k, m) * x[d * n_ + m];
+        inputs_[k][d] = u;
+      }
+    }
+    const bool with_slack = nx == static_cast<unsigned>(4 * n_);
+    for (int k = 0; k < n_; ++k) slack_[k] = with_slack ? x[3 * n_ + k] / slack_scale_ : 0.0;
+    model_.computeRollout(inputs_, rollout_);
+  }
+
+  // grad_y_d = G_d^T grad_u_d, for gradients whose entries m > k_max are zero.
+  void toVariableGradient(const InputSequence& grad_u, int k_max, double sign, double* out) const {
+    for (int d = 0; d < 3; ++d) {
+      for (int j = 0; j < n_; ++j) {
+        double acc = 0.0;
+        const int m_max = std::min(j, k_max);
+        for (int m = 0; m <= m_max; ++m) acc += g_[d](m, j) * grad_u[m][d];
+        out[d * n_ + j] = sign * acc;
+      }
+    }
+  }
+
+  // ---- NLopt callbacks --------------------------------------------------------------------
+  static double objective(unsigned nx, const double* x, double* grad, void* self_ptr) {
+    auto* self = static_cast<SlsqpOcpSolver*>(self_ptr);
+    ++self->evaluations_;
+    self->decode(nx, x);
+    const bool with_slack = nx == static_cast<unsigned>(4 * self->n_);
+    const double j = self->model_.cost(*self->data_, self->inputs_, self->slack_, self->rollout_,
+                                       grad ? &self->grad_u_ : nullptr,
+                                       grad ? &self->grad_s_ : nullptr);
+    if (grad) {
+      self->toVariableGradient(self->grad_u_, self->n_ - 1, 1.0, grad);
+      if (with_slack) {
+        for (int k = 0; k < self->n_; ++k) {
+          grad[3 * self->n_ + k] = self->grad_s_[k] / self->slack_scale_;
+        }
+      }
+    }
+    return j;
+  }
+
+  // NLopt's convention is c(x) <= 0, so each row r >= 0 is returned as -r.
+  static void constraints(unsigned m, double* result, unsigned nx, const double* x, double* grad,
+                          void* self_ptr) {
+    auto* self = static_cast<SlsqpOcpSolver*>(self_ptr);
+    self->decode(nx, x);
+    const int n = self->n_;
+    const bool with_slack = nx == static_cast<unsigned>(4 * n);
+    const OcpData& data = *self->data_;
+    unsigned i = 0;
+    for (const CbfRow& row : self->cbf_rows_) {
+      const Point2& p = data.obstacles[row.point];
+      const double floor = data.floorOf(row.point);
+      result[i] = -(self->model_.row(self->rollout_, self->inputs_, row.k, p, row.face, floor) +
+                    self->slack_[row.k]);
+      if (grad) {
+        double* g = grad + static_cast<std::size_t>(i) * nx;
+        self->model_.rowGradient(self->rollout_, self->inputs_, row.k, p, row.face, floor,
+                                 self->row_grad_);
+        self->toVariableGradient(self->row_grad_, row.k, -1.0, g);
+        if (with_slack) {
+          std::fill(g + 3 * n, g + 4 * n, 0.0);
+          g[3 * n + row.k] = -1.0 / self->slack_scale_;
+        }
+      }
+      ++i;
+    }
+    const Eigen::Vector3d& limit = self->model_.settings().input_limit;
+    for (const BoundRow& b : self->bound_rows_) {
+      result[i] = b.sign * self->inputs_[b.k][b.channel] - limit[b.channel];
+      if (grad) {
+        double* g = grad + static_cast<std::size_t>(i) * nx;
+        std::fill(g, g + nx, 0.0);
+        for (int j = b.k; j < n; ++j) g[b.channel * n + j] = b.sign * self->g_[b.channel](b.k, j);
+      }
+      ++i;
+    }
+    (void)m;
+  }
+
+  // ---- working set ------------------------------------------------------------------------
+  std::size_t cell(int k, int point) const {
+    return static_cast<std::size_t>(k) * max_points_ + point;
+  }
+
+  void initialiseWorkingSet(int points) {
+    std::fill(face_mask_.begin(), face_mask_.end(), 0);
+    std::fill(face_history_.begin(), face_history_.end(), 0);
+    bound_rows_.clear();
+    model_.computeRollout(inputs_, rollout_);
+    const FootprintCbf& cbf = model_.cbf();
+    for (int k = 0; k < n_; ++k) {
+      for (int i = 0; i < points; ++i) {
+        const Point2& p = data_->obstacles[i];
+        const int face = cbf.activeFace(FootprintCbf::bodyFramePoint(rollout_.states[k], p));
+        const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i));
+        if (r < settings_.working_set_margin) {
+          face_mask_[cell(k, i)] = static_cast<std::uint8_t>(1u << face);
+          face_history_[cell(k, i)] = face_mask_[cell(k, i)];
+        }
+      }
+      addNearBounds(k);
+    }
+  }
+
+  bool hasBound(int k, int channel, double sign) const {
+    for (const BoundRow& b : bound_rows_) {
+      if (b.k == k && b.channel == channel && b.sign == sign) return true;
+    }
+    return false;
+  }
+
+  // Adds the bound rows of step k whose input is near its limit; true if one was added.
+  bool addNearBounds(int k) {
+    bool added = false;
+    const Eigen::Vector3d& limit = model_.settings().input_limit;
+    for (int d = 0; d < 3; ++d) {
+      const double u = inputs_[k][d];
+      if (std::abs(u) > settings_.bound_activation_ratio * limit[d]) {
+        const double sign = u > 0.0 ? 1.0 : -1.0;
+        if (!hasBound(k, d, sign)) {
+          bound_rows_.push_back({k, d, sign});
+          added = true;
+        }
+      }
+    }
+    return added;
+  }
+
+  // The SLSQP rows: per (step, face) the hull vertices of the working points with that face.
+  // A point with a non-zero barrier floor (inside at the start) shifts its own row, which
+  // breaks the affine argument, so it always enters.
+  void buildInnerRows(int points) {
+    cbf_rows_.clear();
+    for (int k = 0; k < n_; ++k) {
+      for (int face = 0; face < kFaceCount; ++face) {
+        group_.clear();
+        const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
+        for (int i = 0; i < points; ++i) {
+          if (!(face_mask_[cell(k, i)] & bit)) continue;
+          if (data_->floorOf(i) != 0.0) {
+            cbf_rows_.push_back({k, i, face});
+          } else {
+            group_.push_back(i);
+          }
+        }
+        hullVertices(data_->obstacles, group_, hull_);
+        for (int i : hull_) cbf_rows_.push_back({k, i, face});
+      }
+    }
+  }
+
+  // One SLSQP run on the current working set from inputs_/slack_. False on NLopt failure.
+  bool runInner(OcpSolution& sol, bool with_slack) {
+    nlopt_opt opt = with_slack ? opt_slack_ : opt_hard_;
+    const unsigned nx = static_cast<unsigned>((with_slack ? 4 : 3) * n_);
+    nlopt_remove_inequality_constraints(opt);
+    const unsigned m = static_cast<unsigned>(cbf_rows_.size() + bound_rows_.size());
+    if (m > 0) {
+      nlopt_add_inequality_mconstraint(opt, m, &SlsqpOcpSolver::constraints, this,
+                                       tolerances_.data());
+    }
+    if (with_slack) {
+      std::vector<double>& lower = bounds_scratch_;
+      lower.assign(nx, -HUGE_VAL);
+      std::fill(lower.begin() + 3 * n_, lower.end(), 0.0);
+      nlopt_set_lower_bounds(opt, lower.data());
+    }
+    nlopt_set_maxtime(opt, std::max(remainingTime(), 1e-4));
+    encode(inputs_, slack_, x_.data());
+    last_nx_ = 0;  // force a fresh decode
+    double f = 0.0;
+    const nlopt_result result = nlopt_optimize(opt, x_.data(), &f);
+    sol.inner_solves += 1;
+    sol.max_working_rows = std::max(sol.max_working_rows, static_cast<int>(cbf_rows_.size()));
+    last_nx_ = 0;
+    decode(nx, x_.data());
+    if (!with_slack) std::fill(slack_.begin(), slack_.end(), 0.0);
+    bool finite = std::isfinite(f);
+    for (const Input& u : inputs_) finite = finite && u.allFinite();
+    if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) {
+      sol.message = std::string("NLopt SLSQP: ") + nlopt_result_to_string(result);
+      return false;
+    }
+    if (!finite) {
+      sol.message = "SLSQP returned non-finite numbers";
+      return false;
+    }
+    if (result == NLOPT_MAXTIME_REACHED) {
+      sol.status = SolveStatus::kTimeLimit;
+      sol.message = "solve time budget used up";
+      return false;
+    }
+    return true;
+  }
+
+  // Runs SLSQP and updates the working set until no exact row is violated and no binding row
+  // changed its face. True when settled with an exactly feasible plan.
+  bool runWorkingSetLoop(OcpSolution& sol, bool with_slack) {
+    const int points = static_cast<int>(data_->obstacles.size());
+    const double check_tol = 0.1 * settings_.feasibility_tolerance;
+    const double binding_tol = settings_.feasibility_tolerance;
+    const FootprintCbf& cbf = model_.cbf();
+    sol.status = SolveStatus::kNumericalFailure;
+    for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
+      if (timeUp()) {
+        sol.status = SolveStatus::kTimeLimit;
+        sol.message = "solve time budget used up";
+        return false;
+      }
+      buildInnerRows(points);
+      if (!runInner(sol, with_slack)) return false;
+
+      bool changed = false;
+      for (int k = 0; k < n_; ++k) {
+        const State& x = rollout_.states[k];
+        for (int i = 0; i < points; ++i) {
+          const Point2& p = data_->obstacles[i];
+          const double floor = data_->floorOf(i);
+          const int face = cbf.activeFace(FootprintCbf::bodyFramePoint(x, p));
+          const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
+          const double r = model_.row(rollout_, inputs_, k, p, face, floor) + slack_[k];
+          std::uint8_t& mask = face_mask_[cell(k, i)];
+          std::uint8_t& history = face_history_[cell(k, i)];
+          if (mask == 0) {
+            if (r < -check_tol) {
+              mask = history = bit;
+              changed = true;
+            }
+            continue;
+          }
+          if (mask & bit) continue;
+          // The argmax face left the frozen one(s): re-face only if it matters.
+          double frozen = std::numeric_limits<double>::infinity();
+          for (int j = 0; j < kFaceCount; ++j) {
+            if (mask & (1u << j)) {
+              frozen = std::min(frozen, model_.row(rollout_, inputs_, k, p, j, floor) + slack_[k]);
+            }
+          }
+          if (r < -check_tol || frozen < binding_tol) {
+            mask = (history & bit) ? static_cast<std::uint8_t>(mask | bit) : bit;  // cycling
+            history = static_cast<std::uint8_t>(history | bit);
+            changed = true;
+          }
+        }
+        const Eigen::Vector3d& limit = model_.settings().input_limit;
+        for (int d = 0; d < 3; ++d) {
+          if (std::abs(inputs_[k][d]) > limit[d] + check_tol) changed |= addNearBounds(k);
+        }
+      }
+      if (!changed) return true;
+    }
+    sol.status = SolveStatus::kOuterLimit;
+    sol.message = "working set did not settle within max_outer_iterations";
+    return false;
+  }
+
+  // Estimates the CBF multipliers at the hard solution by least squares on the binding rows,
+  // grad J = sum_i mu_i grad r_i, and checks sum_{i at step k} mu_i <= rho_1 for every k.
+  bool checkSlackCertificate(OcpSolution& sol) {
+    const unsigned nx = static_cast<unsigned>(3 * n_);
+    const unsigned m = static_cast<unsigned>(cbf_rows_.size() + bound_rows_.size());
+    if (m == 0) return true;
+    values_.resize(m);
+    jacobian_.resize(static_cast<std::size_t>(m) * nx);
+    x_grad_.resize(nx);
+    encode(inputs_, slack_, x_.data());
+    last_nx_ = 0;
+    constraints(m, values_.data(), nx, x_.data(), jacobian_.data(), this);
+    objective(nx, x_.data(), x_grad_.data(), this);
+    active_.clear();
+    for (unsigned i = 0; i < m; ++i) {
+      if (values_[i] > -settings_.feasibility_tolerance) active_.push_back(i);
+    }
+    if (active_.empty()) return true;
+    Eigen::MatrixXd a(nx, active_.size());
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+      // grad r = -grad c.
+      for (unsigned j = 0; j < nx; ++j) a(j, c) = -jacobian_[active_[c] * nx + j];
+    }
+    const Eigen::Map<const Eigen::VectorXd> grad_j(x_grad_.data(), nx);
+    const Eigen::VectorXd mu = a.colPivHouseholderQr().solve(grad_j);
+    step_sum_.assign(n_, 0.0);
+    for (std::size_t c = 0; c < active_.size(); ++c) {
+      if (active_[c] < cbf_rows_.size() && std::isfinite(mu[c])) {
+        step_sum_[cbf_rows_[active_[c]].k] += std::max(mu[c], 0.0);
+      }
+    }
+    sol.max_multiplier_sum = *std::max_element(step_sum_.begin(), step_sum_.end());
+    return sol.max_multiplier_sum <= model_.settings().slack_weight_linear;
+  }
+
+  // ---- bookkeeping ------------------------------------------------------------------------
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  double remainingTime() const { return settings_.max_solve_time_s - elapsed(); }
+  bool timeUp() const { return remainingTime() <= 0.0; }
+
+  InputSequence zeroInputs() const { return InputSequence(n_, Input::Zero()); }
+
+  void finish(OcpSolution& sol, const InputSequence& inputs) {
+    sol.inputs = inputs;
+    sol.slack = slack_;
+    if (!sol.used_slack) std::fill(sol.slack.begin(), sol.slack.end(), 0.0);
+    model_.computeRollout(sol.inputs, sol.rollout);
+    sol.cost = model_.cost(*data_, sol.inputs, sol.slack, sol.rollout, nullptr, nullptr);
+    sol.max_violation = model_.maxViolation(*data_, sol.inputs, sol.slack, sol.rollout);
+    sol.evaluations = evaluations_;
+    if (sol.status == SolveStatus::kConverged &&
+        !(sol.max_violation <= settings_.feasibility_tolerance)) {
+      sol.status = SolveStatus::kNumericalFailure;
+      sol.message = "plan fails the exact constraint check";
+    }
+  }
+
+  OcpModel model_;
+  SolverSettings settings_;
+  int n_;
+  int max_points_;
+  Eigen::MatrixXd lt_[3];
+  Eigen::MatrixXd g_[3];
+  double slack_scale_ = 1.0;
+  nlopt_opt opt_hard_ = nullptr;
+  nlopt_opt opt_slack_ = nullptr;
+
+  const OcpData* data_ = nullptr;
+  Clock::time_point start_;
+  int evaluations_ = 0;
+
+  InputSequence inputs_;
+  std::vector<double> slack_;
+  Rollout rollout_;
+  InputSequence grad_u_;
+  std::vector<double> grad_s_;
+  InputSequence row_grad_;
+  std::vector<double> x_;
+  std::vector<double> last_x_;
+  unsigned last_nx_ = 0;
+  std::vector<double> tolerances_;
+  std::vector<double> bounds_scratch_;
+
+  std::vector<std::uint8_t> face_mask_;     // per (k, point): faces imposed in SLSQP
+  std::vector<std::uint8_t> face_history_;  // per (k, point): faces ever imposed this step
+  std::vector<CbfRow> cbf_rows_;
+  std::vector<BoundRow> bound_rows_;
+  std::vector<int> group_;
+  std::vector<int> hull_;
+
+  std::vector<double> values_;
+  std::vector<double> jacobian_;
+  std::vector<double> x_grad_;
+  std::vector<unsigned> active_;
+  std::vector<double> step_sum_;
+};
+
+}  // namespace
+
+std::unique_ptr<OcpSolver> makeSlsqpSolver(const OcpModel& model, const SolverSettings& settings,
+                                           int max_obstacles) {
+  return std::make_unique<SlsqpOcpSolver>(model, settings, max_obstacles);
+}
+
+}  // namespace iwander_cbmpc

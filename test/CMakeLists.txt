@@ -1,0 +1,55 @@
+# Unit suites per module (linking only the core), the C API suites, and the source-tree lints.
+find_package(GTest REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
+
+function(iwander_core_test name)
+  add_executable(${name} core/${name}.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+  target_link_libraries(${name} PRIVATE iwander_cbmpc_core GTest::gtest GTest::gtest_main)
+  iwander_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
+  set_tests_properties(${name} PROPERTIES LABELS "unit;core")
+endfunction()
+
+iwander_core_test(test_kinematics)
+iwander_core_test(test_footprint_cbf)
+iwander_core_test(test_admittance_reference)
+iwander_core_test(test_ocp_model)
+iwander_core_test(test_settings)
+iwander_core_test(test_braking)
+iwander_core_test(test_cbmpc_controller)
+iwander_core_test(test_closed_loop)
+iwander_core_test(test_variable_admittance)
+iwander_core_test(test_metrics)
+
+# The C API: a C99 consumer (compiled as C), a C++ contract suite, and a ctypes driver.
+add_executable(test_capi_c capi/test_capi_c.c)
+target_link_libraries(test_capi_c PRIVATE iwander_cbmpc_capi m)
+target_compile_options(test_capi_c PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME test_capi_c COMMAND test_capi_c)
+set_tests_properties(test_capi_c PROPERTIES LABELS "unit;capi")
+
+add_executable(test_capi_contract capi/test_capi_contract.cpp)
+target_link_libraries(test_capi_contract PRIVATE iwander_cbmpc_capi GTest::gtest GTest::gtest_main)
+iwander_warnings(test_capi_contract)
+add_test(NAME test_capi_contract COMMAND test_capi_contract --gtest_color=no)
+set_tests_properties(test_capi_contract PROPERTIES LABELS "unit;capi")
+
+add_test(NAME test_capi_ctypes
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_ctypes.py
+          $<TARGET_FILE:iwander_cbmpc_capi>)
+set_tests_properties(test_capi_ctypes PROPERTIES LABELS "unit;capi")
+
+# The benchmark tool end to end on the first instances of the shared set, scored by score.py.
+set(IWANDER_BENCH_DIR "${PROJECT_SOURCE_DIR}/../shared/bench" CACHE PATH
+  "Folder of the omni-cbf-mpc solver benchmark (instances/, best_costs.json, score.py)")
+add_test(NAME test_solve_instances
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_solve_instances.py
+          $<TARGET_FILE:cbmpc_solve_instances> ${IWANDER_BENCH_DIR})
+set_tests_properties(test_solve_instances PROPERTIES LABELS "integration")
+
+# The core, perception and simulator trees must stay ROS-free (ROS headers are on the system
+# include path, so only a test can hold this line).
+add_test(NAME test_core_is_ros_free
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_ros_free.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_core_is_ros_free PROPERTIES LABELS "lint")

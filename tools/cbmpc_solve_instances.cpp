@@ -1,0 +1,203 @@
+// cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]
+//
+// Solves every instance of an omni-cbf-mpc benchmark file (shared/bench/README.md) through the
+// C API, with the file's own parameters, and writes the benchmark's result format. Each solve
+// is timed from having the instance's data to having u and s, single threaded; the controller
+// is created once (start-up work a running controller does once). Prints solve-time
+// percentiles (numpy's "higher" method, as score.py) and the outcome counts.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/cbmpc.h"
+
+namespace {
+
+using nlohmann::json;
+
+void readVector3(const json& j, double* out) {
+  for (int d = 0; d < 3; ++d) out[d] = j.at(d).get<double>();
+}
+
+// Percentile at the ascending sorted sample's index ceil((n - 1) q).
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil((v.size() - 1) * q - 1e-12));
+  return v[std::min(i, v.size() - 1)];
+}
+
+bool settingsFromParams(const json& p, cbmpc_settings& s, std::string& why) {
+  cbmpc_default_settings(&s);
+  s.horizon_steps = p.at("N").get<int>();
+  s.step_time = p.at("T").get<double>();
+  readVector3(p.at("M"), s.admittance_mass);
+  readVector3(p.at("D"), s.admittance_damping);
+  readVector3(p.at("Q"), s.weight_tracking);
+  readVector3(p.at("R"), s.weight_effort);
+  readVector3(p.at("K"), s.weight_jerk);
+  s.cbf_rate = p.at("gamma").get<double>();
+  s.footprint_half_length = p.at("a").get<double>();
+  s.footprint_half_width = p.at("b").get<double>();
+  readVector3(p.at("u_max"), s.input_limit);
+  s.slack_weight_linear = p.at("slack_lin").get<double>();
+  s.slack_weight_quadratic = p.at("slack_quad").get<double>();
+  // The core implements the standard four faces; refuse a file that defines others.
+  const double normals[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  const double offsets[4] = {s.footprint_half_length, s.footprint_half_length,
+                             s.footprint_half_width, s.footprint_half_width};
+  for (int j = 0; j < 4; ++j) {
+    for (int c = 0; c < 2; ++c) {
+      if (p.at("face_normals").at(j).at(c).get<double>() != normals[j][c]) {
+        why = "face_normals differ from the footprint's four faces";
+        return false;
+      }
+    }
+    if (std::abs(p.at("face_offsets").at(j).get<double>() - offsets[j]) > 1e-12) {
+      why = "face_offsets differ from (a, a, b, b)";
+      return false;
+    }
+  }
+  return true;
+}
+
+int usage() {
+  std::cerr << "usage: cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) return usage();
+  const std::string in_path = argv[1];
+  const std::string out_path = argv[2];
+  bool cold = false;
+  std::size_t limit = 0;
+  for (int i = 3; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--cold") == 0) {
+      cold = true;
+    } else if (std::strcmp(argv[i], "--limit") == 0 && i + 1 < argc) {
+      limit = static_cast<std::size_t>(std::stoul(argv[++i]));
+    } else {
+      return usage();
+    }
+  }
+
+  json doc;
+  try {
+    std::ifstream f(in_path);
+    if (!f) throw std::runtime_error("cannot open " + in_path);
+    doc = json::parse(f);
+  } catch (const std::exception& e) {
+    std::cerr << "cbmpc_solve_instances: " << e.what() << "\n";
+    return 2;
+  }
+
+  cbmpc_settings settings;
+  std::string why;
+  int n = 0;
+  std::size_t max_points = 0;
+  const json& instances = doc.at("instances");
+  try {
+    if (!settingsFromParams(doc.at("params"), settings, why)) {
+      std::cerr << "cbmpc_solve_instances: " << why << "\n";
+      return 2;
+    }
+    n = settings.horizon_steps;
+    for (const json& inst : instances) max_points = std::max(max_points, inst.at("obstacles").size());
+  } catch (const std::exception& e) {
+    std::cerr << "cbmpc_solve_instances: bad instance file: " << e.what() << "\n";
+    return 2;
+  }
+  settings.max_obstacles = static_cast<int>(std::max<std::size_t>(max_points, 1));
+
+  char message[512];
+  cbmpc_controller* controller = nullptr;
+  const cbmpc_status created = cbmpc_create(&settings, &controller, message, sizeof message);
+  if (created != CBMPC_OK) {
+    std::cerr << "cbmpc_solve_instances: " << cbmpc_status_string(created) << ": " << message
+              << "\n";
+    return 2;
+  }
+
+  const std::size_t count = limit > 0 ? std::min(limit, instances.size()) : instances.size();
+  std::vector<double> reference(3 * (n + 1)), warm(3 * n), points(2 * max_points);
+  std::vector<double> plan(3 * n), slack(n);
+  std::vector<double> times;
+  json results = json::array();
+  int outcome_count[3] = {0, 0, 0};
+  int total_iterations = 0;
+  for (std::size_t idx = 0; idx < count; ++idx) {
+    const json& inst = instances[idx];
+    // Parse first: file input is not part of the solve time.
+    for (int k = 0; k <= n; ++k) readVector3(inst.at("x_ref").at(k), &reference[3 * k]);
+    for (int k = 0; k < n; ++k) readVector3(inst.at("u_warm").at(k), &warm[3 * k]);
+    const json& obstacles = inst.at("obstacles");
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      points[2 * i] = obstacles[i].at(0).get<double>();
+      points[2 * i + 1] = obstacles[i].at(1).get<double>();
+    }
+    cbmpc_problem problem;
+    problem.reference = reference.data();
+    readVector3(inst.at("u_prev1"), problem.previous_input);
+    readVector3(inst.at("u_prev2"), problem.previous_input2);
+    problem.warm_start = cold ? nullptr : warm.data();
+    problem.points = points.data();
+    problem.n_points = obstacles.size();
+
+    const auto start = std::chrono::steady_clock::now();
+    const cbmpc_status status = cbmpc_solve_problem(controller, &problem);
+    cbmpc_get_plan(controller, plan.data(), plan.size());
+    cbmpc_get_slack(controller, slack.data(), slack.size());
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    cbmpc_step_info info;
+    cbmpc_get_step_info(controller, &info);
+    times.push_back(elapsed);
+    outcome_count[info.outcome] += 1;
+    total_iterations += info.iterations;
+    json u = json::array();
+    for (int k = 0; k < n; ++k) u.push_back({plan[3 * k], plan[3 * k + 1], plan[3 * k + 2]});
+    std::string text = status == CBMPC_OK ? cbmpc_outcome_string(info.outcome)
+                                          : std::string(cbmpc_last_error(controller));
+    if (info.outcome == CBMPC_OUTCOME_FALLBACK) {
+      text += std::string(": ") + cbmpc_fallback_reason_string(info.fallback_reason);
+    }
+    results.push_back({{"id", inst.at("id")},
+                       {"status", text},
+                       {"success", status == CBMPC_OK && info.outcome != CBMPC_OUTCOME_FALLBACK},
+                       {"time_s", elapsed},
+                       {"iters", info.iterations},
+                       {"inner_solves", info.inner_solves},
+                       {"working_rows", info.working_rows},
+                       {"u", u},
+                       {"s", slack}});
+  }
+  cbmpc_destroy(controller);
+
+  std::ofstream out(out_path);
+  out << json{{"solver", std::string("iwander_cbmpc ") + cbmpc_version() +
+                             " (NLopt SLSQP, working set" + (cold ? ", cold)" : ", warm)")},
+              {"results", results}}
+             .dump(1);
+  if (!out) {
+    std::cerr << "cbmpc_solve_instances: cannot write " << out_path << "\n";
+    return 2;
+  }
+  std::printf("%zu instances: solved %d, solved with slack %d, fallback %d; mean evaluations %.1f\n",
+              count, outcome_count[0], outcome_count[1], outcome_count[2],
+              count ? static_cast<double>(total_iterations) / count : 0.0);
+  std::printf("solve time [ms]: p50 %.3f  p95 %.3f  p99 %.3f  max %.3f\n",
+              1e3 * percentile(times, 0.50), 1e3 * percentile(times, 0.95),
+              1e3 * percentile(times, 0.99), 1e3 * percentile(times, 1.0));
+  return 0;
+}
