@@ -51,6 +51,13 @@ target_link_libraries(iwander_cbmpc_core PUBLIC Eigen3::Eigen PRIVATE NLopt::nlo
 set_target_properties(iwander_cbmpc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME iwander_cbmpc_core)
 iwander_warnings(iwander_cbmpc_core)
 
+# ---- ROS-free kinematic point world (closed-loop demo and tests) ----------------------------
+add_library(iwander_cbmpc_sim src/sim/point_world.cpp src/sim/closed_loop.cpp)
+add_library(iwander_cbmpc::sim ALIAS iwander_cbmpc_sim)
+target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
+set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)
+iwander_warnings(iwander_cbmpc_sim)
+
 # ---- C API ----------------------------------------------------------------------------------
 add_library(iwander_cbmpc_capi SHARED src/capi/cbmpc.cpp)
 add_library(iwander_cbmpc::cbmpc ALIAS iwander_cbmpc_capi)
@@ -72,15 +79,15 @@ target_link_libraries(cbmpc_solve_instances PRIVATE iwander_cbmpc_capi nlohmann_
 iwander_warnings(cbmpc_solve_instances)
 
 add_executable(cbmpc_demo_closed_loop tools/cbmpc_demo_closed_loop.cpp)
-target_link_libraries(cbmpc_demo_closed_loop PRIVATE iwander_cbmpc_core)
+target_link_libraries(cbmpc_demo_closed_loop PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_demo_closed_loop)
 
 add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
-target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_core)
+target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_scaling)
 
 # ---- install and export ---------------------------------------------------------------------
-install(TARGETS iwander_cbmpc_core iwander_cbmpc_capi EXPORT iwander_cbmpcTargets
+install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_capi EXPORT iwander_cbmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -19,6 +19,7 @@ iwander_core_test(test_settings)
 iwander_core_test(test_braking)
 iwander_core_test(test_cbmpc_controller)
 iwander_core_test(test_closed_loop)
+target_link_libraries(test_closed_loop PRIVATE iwander_cbmpc_sim)
 iwander_core_test(test_variable_admittance)
 iwander_core_test(test_metrics)
 
@@ -32,6 +33,9 @@ set_tests_properties(test_capi_c PROPERTIES LABELS "unit;capi")
 add_executable(test_capi_contract capi/test_capi_contract.cpp)
 target_link_libraries(test_capi_contract PRIVATE iwander_cbmpc_capi GTest::gtest GTest::gtest_main)
 iwander_warnings(test_capi_contract)
+# The suite replaces the global operator new/delete (malloc/free) to count allocations; GCC 12
+# then reports inlined std::allocator pairs as mismatched, which they are not.
+target_compile_options(test_capi_contract PRIVATE -Wno-mismatched-new-delete)
 add_test(NAME test_capi_contract COMMAND test_capi_contract --gtest_color=no)
 set_tests_properties(test_capi_contract PROPERTIES LABELS "unit;capi")
 

@@ -1,4 +1,7 @@
-// cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]
+// cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K] [--set KEY=VALUE]...
+//
+// --set overrides a solver setting of cbmpc_settings by its field name (for tuning studies),
+// e.g. --set working_set_margin=0.02.
 //
 // Solves every instance of an omni-cbf-mpc benchmark file (shared/bench/README.md) through the
 // C API, with the file's own parameters, and writes the benchmark's result format. Each solve
@@ -69,8 +72,26 @@ bool settingsFromParams(const json& p, cbmpc_settings& s, std::string& why) {
 }
 
 int usage() {
-  std::cerr << "usage: cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]\n";
+  std::cerr << "usage: cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]"
+               " [--set KEY=VALUE]...\n";
   return 2;
+}
+
+// The solver's tuning knobs; model parameters always come from the instance file.
+bool applyOverride(const std::string& assignment, cbmpc_settings& s) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string key = assignment.substr(0, eq);
+  const double value = std::stod(assignment.substr(eq + 1));
+  if (key == "working_set_margin") s.working_set_margin = value;
+  else if (key == "relative_cost_tolerance") s.relative_cost_tolerance = value;
+  else if (key == "inner_constraint_tolerance") s.inner_constraint_tolerance = value;
+  else if (key == "bound_activation_ratio") s.bound_activation_ratio = value;
+  else if (key == "max_outer_iterations") s.max_outer_iterations = static_cast<int>(value);
+  else if (key == "max_inner_iterations") s.max_inner_iterations = static_cast<int>(value);
+  else if (key == "max_solve_time") s.max_solve_time = value;
+  else return false;
+  return true;
 }
 
 }  // namespace
@@ -81,11 +102,14 @@ int main(int argc, char** argv) {
   const std::string out_path = argv[2];
   bool cold = false;
   std::size_t limit = 0;
+  std::vector<std::string> overrides;
   for (int i = 3; i < argc; ++i) {
     if (std::strcmp(argv[i], "--cold") == 0) {
       cold = true;
     } else if (std::strcmp(argv[i], "--limit") == 0 && i + 1 < argc) {
       limit = static_cast<std::size_t>(std::stoul(argv[++i]));
+    } else if (std::strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+      overrides.emplace_back(argv[++i]);
     } else {
       return usage();
     }
@@ -118,6 +142,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   settings.max_obstacles = static_cast<int>(std::max<std::size_t>(max_points, 1));
+  for (const std::string& o : overrides) {
+    if (!applyOverride(o, settings)) {
+      std::cerr << "cbmpc_solve_instances: unknown or malformed --set " << o << "\n";
+      return 2;
+    }
+  }
 
   char message[512];
   cbmpc_controller* controller = nullptr;

@@ -76,7 +76,8 @@ typedef enum cbmpc_status {
   CBMPC_ERROR_INVALID_WORKING_SET_MARGIN = 40,
   CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO = 41,
   CBMPC_ERROR_INVALID_BRAKING_DECELERATION = 42,
-  CBMPC_ERROR_INVALID_BRAKING_JERK = 43
+  CBMPC_ERROR_INVALID_BRAKING_JERK = 43,
+  CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF = 44
 } cbmpc_status;
 
 /** What the step commanded. */
@@ -112,10 +113,11 @@ typedef struct cbmpc_settings {
   double slack_weight_quadratic;    /**< rho_2, > 0 (1e4) */
   int max_obstacles;                /**< N_obs, 0..1000 (20) */
   double inner_constraint_tolerance; /**< NLopt row tolerance [m/s], > 0 (1e-8) */
+  double constraint_backoff;        /**< SLSQP imposes rows >= this [m/s], 0..0.1 (1e-7) */
   double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */
   double relative_cost_tolerance;   /**< SLSQP ftol_rel, > 0 (1e-9) */
-  int max_inner_iterations;         /**< SLSQP evaluations per run, >= 1 (200) */
-  int max_outer_iterations;         /**< working-set updates per step, >= 1 (12) */
+  int max_inner_iterations;         /**< SLSQP evaluations per run, 1..100000 (200) */
+  int max_outer_iterations;         /**< working-set updates per step, 1..1000 (12) */
   double max_solve_time;            /**< budget per step [s], > 0 (0.05) */
   double working_set_margin;        /**< first working set: rows below this [m/s], >= 0 (0.05) */
   double bound_activation_ratio;    /**< bounds enter above this fraction, (0, 1] (0.95) */

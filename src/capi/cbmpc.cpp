@@ -2,6 +2,8 @@
 #include "iwander_cbmpc/cbmpc.h"
 
 #include <algorithm>
+#include <cstdarg>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -58,6 +60,7 @@ CbmpcSettings toCore(const cbmpc_settings& s) {
   c.ocp.slack_weight_quadratic = s.slack_weight_quadratic;
   c.ocp.max_obstacles = s.max_obstacles;
   c.solver.inner_constraint_tolerance = s.inner_constraint_tolerance;
+  c.solver.constraint_backoff = s.constraint_backoff;
   c.solver.feasibility_tolerance = s.feasibility_tolerance;
   c.solver.relative_cost_tolerance = s.relative_cost_tolerance;
   c.solver.max_inner_iterations = s.max_inner_iterations;
@@ -70,45 +73,57 @@ CbmpcSettings toCore(const cbmpc_settings& s) {
   return c;
 }
 
-// The core names each violation by its settings key; the C API gives each field its own code.
-cbmpc_status statusForKey(const std::string& key) {
-  struct Entry {
-    const char* prefix;
-    cbmpc_status status;
-  };
-  static const Entry table[] = {
-      {"admittance.mass", CBMPC_ERROR_INVALID_ADMITTANCE_MASS},
-      {"admittance.damping", CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING},
-      {"footprint.half_length", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH},
-      {"footprint.half_width", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH},
-      {"ocp.horizon_steps", CBMPC_ERROR_INVALID_HORIZON_STEPS},
-      {"ocp.step_s", CBMPC_ERROR_INVALID_STEP_TIME},
-      {"ocp.weight_tracking", CBMPC_ERROR_INVALID_WEIGHT_TRACKING},
-      {"ocp.weight_effort", CBMPC_ERROR_INVALID_WEIGHT_EFFORT},
-      {"ocp.weight_jerk", CBMPC_ERROR_INVALID_WEIGHT_JERK},
-      {"ocp.cbf_rate", CBMPC_ERROR_INVALID_CBF_RATE},
-      {"ocp.input_limit", CBMPC_ERROR_INVALID_INPUT_LIMIT},
-      {"ocp.slack_weight_linear", CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR},
-      {"ocp.slack_weight_quadratic", CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC},
-      {"ocp.max_obstacles", CBMPC_ERROR_INVALID_MAX_OBSTACLES},
-      {"solver.inner_constraint_tolerance", CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE},
-      {"solver.feasibility_tolerance", CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE},
-      {"solver.relative_cost_tolerance", CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE},
-      {"solver.max_inner_iterations", CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS},
-      {"solver.max_outer_iterations", CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS},
-      {"solver.max_solve_time_s", CBMPC_ERROR_INVALID_MAX_SOLVE_TIME},
-      {"solver.working_set_margin", CBMPC_ERROR_INVALID_WORKING_SET_MARGIN},
-      {"solver.bound_activation_ratio", CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO},
-      {"braking.deceleration", CBMPC_ERROR_INVALID_BRAKING_DECELERATION},
-      {"braking.jerk", CBMPC_ERROR_INVALID_BRAKING_JERK},
-  };
-  for (const Entry& e : table) {
-    const std::size_t len = std::strlen(e.prefix);
-    if (key.compare(0, len, e.prefix) == 0 && (key.size() == len || key[len] == '[')) {
-      return e.status;
+// The core names each violation by its settings key; the C API gives each field its own code
+// and names the C field in messages.
+struct FieldEntry {
+  const char* core_key;
+  const char* c_field;
+  cbmpc_status status;
+};
+
+const FieldEntry kFields[] = {
+    {"admittance.mass", "admittance_mass", CBMPC_ERROR_INVALID_ADMITTANCE_MASS},
+    {"admittance.damping", "admittance_damping", CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING},
+    {"footprint.half_length", "footprint_half_length", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH},
+    {"footprint.half_width", "footprint_half_width", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH},
+    {"ocp.horizon_steps", "horizon_steps", CBMPC_ERROR_INVALID_HORIZON_STEPS},
+    {"ocp.step_s", "step_time", CBMPC_ERROR_INVALID_STEP_TIME},
+    {"ocp.weight_tracking", "weight_tracking", CBMPC_ERROR_INVALID_WEIGHT_TRACKING},
+    {"ocp.weight_effort", "weight_effort", CBMPC_ERROR_INVALID_WEIGHT_EFFORT},
+    {"ocp.weight_jerk", "weight_jerk", CBMPC_ERROR_INVALID_WEIGHT_JERK},
+    {"ocp.cbf_rate", "cbf_rate", CBMPC_ERROR_INVALID_CBF_RATE},
+    {"ocp.input_limit", "input_limit", CBMPC_ERROR_INVALID_INPUT_LIMIT},
+    {"ocp.slack_weight_linear", "slack_weight_linear", CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR},
+    {"ocp.slack_weight_quadratic", "slack_weight_quadratic",
+     CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC},
+    {"ocp.max_obstacles", "max_obstacles", CBMPC_ERROR_INVALID_MAX_OBSTACLES},
+    {"solver.inner_constraint_tolerance", "inner_constraint_tolerance",
+     CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE},
+    {"solver.constraint_backoff", "constraint_backoff", CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF},
+    {"solver.feasibility_tolerance", "feasibility_tolerance",
+     CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE},
+    {"solver.relative_cost_tolerance", "relative_cost_tolerance",
+     CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE},
+    {"solver.max_inner_iterations", "max_inner_iterations",
+     CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS},
+    {"solver.max_outer_iterations", "max_outer_iterations",
+     CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS},
+    {"solver.max_solve_time_s", "max_solve_time", CBMPC_ERROR_INVALID_MAX_SOLVE_TIME},
+    {"solver.working_set_margin", "working_set_margin", CBMPC_ERROR_INVALID_WORKING_SET_MARGIN},
+    {"solver.bound_activation_ratio", "bound_activation_ratio",
+     CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO},
+    {"braking.deceleration", "braking_deceleration", CBMPC_ERROR_INVALID_BRAKING_DECELERATION},
+    {"braking.jerk", "braking_jerk", CBMPC_ERROR_INVALID_BRAKING_JERK},
+};
+
+const FieldEntry* fieldForKey(const std::string& key) {
+  for (const FieldEntry& e : kFields) {
+    const std::size_t len = std::strlen(e.core_key);
+    if (key.compare(0, len, e.core_key) == 0 && (key.size() == len || key[len] == '[')) {
+      return &e;
     }
   }
-  return CBMPC_ERROR_INTERNAL;
+  return nullptr;
 }
 
 void writeMessage(const std::string& text, char* message, std::size_t size) {
@@ -118,18 +133,33 @@ void writeMessage(const std::string& text, char* message, std::size_t size) {
   message[n] = '\0';
 }
 
+// "step_time (ocp.step_s) is nan, must be finite and > 0 [s]; ..." and the first field's code.
 cbmpc_status validateInto(const cbmpc_settings& settings, std::string& text) {
   const auto violations = toCore(settings).validate();
-  if (violations.empty()) {
-    text.clear();
-    return CBMPC_OK;
+  text.clear();
+  if (violations.empty()) return CBMPC_OK;
+  for (const auto& v : violations) {
+    const FieldEntry* field = fieldForKey(v.key);
+    if (!text.empty()) text += "; ";
+    if (field) text += std::string(field->c_field) + v.key.substr(std::strlen(field->core_key));
+    text += " (" + v.key + "): " + v.message;
   }
-  text = iwander_cbmpc::describe(violations);
-  return statusForKey(violations.front().key);
+  const FieldEntry* first = fieldForKey(violations.front().key);
+  return first ? first->status : CBMPC_ERROR_INTERNAL;
 }
 
-cbmpc_status fail(cbmpc_controller* c, cbmpc_status status, const std::string& text) {
-  if (c) c->last_error = text;
+// Formats into the handle's reserved last_error: no allocation on the error path of a step.
+cbmpc_status fail(cbmpc_controller* c, cbmpc_status status, const char* format, ...)
+    __attribute__((format(printf, 3, 4)));
+cbmpc_status fail(cbmpc_controller* c, cbmpc_status status, const char* format, ...) {
+  if (c) {
+    char buffer[512];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(buffer, sizeof buffer, format, args);
+    va_end(args);
+    c->last_error.assign(buffer);
+  }
   return status;
 }
 
@@ -153,7 +183,7 @@ cbmpc_status guarded(cbmpc_controller* c, F&& body) {
   } catch (const std::bad_alloc&) {
     return fail(c, CBMPC_ERROR_OUT_OF_MEMORY, "out of memory");
   } catch (const std::exception& e) {
-    return fail(c, CBMPC_ERROR_INTERNAL, std::string("internal error: ") + e.what());
+    return fail(c, CBMPC_ERROR_INTERNAL, "internal error: %s", e.what());
   } catch (...) {
     return fail(c, CBMPC_ERROR_INTERNAL, "internal error");
   }
@@ -226,6 +256,7 @@ const char* cbmpc_status_string(cbmpc_status status) {
     case CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO: return "invalid bound_activation_ratio";
     case CBMPC_ERROR_INVALID_BRAKING_DECELERATION: return "invalid braking_deceleration";
     case CBMPC_ERROR_INVALID_BRAKING_JERK: return "invalid braking_jerk";
+    case CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF: return "invalid constraint_backoff";
   }
   return "unknown status";
 }
@@ -269,6 +300,7 @@ cbmpc_status cbmpc_default_settings(cbmpc_settings* s) {
   s->slack_weight_quadratic = c.ocp.slack_weight_quadratic;
   s->max_obstacles = c.ocp.max_obstacles;
   s->inner_constraint_tolerance = c.solver.inner_constraint_tolerance;
+  s->constraint_backoff = c.solver.constraint_backoff;
   s->feasibility_tolerance = c.solver.feasibility_tolerance;
   s->relative_cost_tolerance = c.solver.relative_cost_tolerance;
   s->max_inner_iterations = c.solver.max_inner_iterations;
@@ -349,11 +381,11 @@ cbmpc_status cbmpc_step(cbmpc_controller* c, const cbmpc_step_input* in) {
       input.obstacles.clear();
       c->core.step(input);
       c->has_result = true;
-      return fail(c, status,
-                  status == CBMPC_ERROR_NULL_ARGUMENT
-                      ? "step input or its points is NULL; braking"
-                      : std::to_string(in->n_points) + " points, at most max_obstacles = " +
-                            std::to_string(max_points) + "; braking");
+      if (status == CBMPC_ERROR_NULL_ARGUMENT) {
+        return fail(c, status, "step input or its points is NULL; braking");
+      }
+      return fail(c, status, "%zu points, at most max_obstacles = %zu; braking", in->n_points,
+                  max_points);
     }
     copy3(in->wrench, input.wrench);
     copy3(in->velocity, input.velocity);
@@ -361,7 +393,7 @@ cbmpc_status cbmpc_step(cbmpc_controller* c, const cbmpc_step_input* in) {
     const auto& r = c->core.step(input);
     c->has_result = true;
     status = mapOutcome(r);
-    return status == CBMPC_OK ? CBMPC_OK : fail(c, status, r.message + "; braking");
+    return status == CBMPC_OK ? CBMPC_OK : fail(c, status, "%s; braking", r.message.c_str());
   });
 }
 
@@ -374,9 +406,8 @@ cbmpc_status cbmpc_solve_problem(cbmpc_controller* c, const cbmpc_problem* p) {
     }
     const std::size_t max_points = static_cast<std::size_t>(c->core.settings().ocp.max_obstacles);
     if (p->n_points > max_points) {
-      return fail(c, CBMPC_ERROR_TOO_MANY_POINTS,
-                  std::to_string(p->n_points) + " points, at most max_obstacles = " +
-                      std::to_string(max_points));
+      return fail(c, CBMPC_ERROR_TOO_MANY_POINTS, "%zu points, at most max_obstacles = %zu",
+                  p->n_points, max_points);
     }
     const int n = c->horizon;
     iwander_cbmpc::OcpData& data = c->problem;
@@ -398,7 +429,7 @@ cbmpc_status cbmpc_solve_problem(cbmpc_controller* c, const cbmpc_problem* p) {
     const auto& r = c->core.solve(data, c->warm);
     c->has_result = true;
     const cbmpc_status status = mapOutcome(r);
-    return status == CBMPC_OK ? CBMPC_OK : fail(c, status, r.message);
+    return status == CBMPC_OK ? CBMPC_OK : fail(c, status, "%s", r.message.c_str());
   });
 }
 

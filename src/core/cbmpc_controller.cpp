@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdarg>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -60,45 +62,73 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
   warm_.assign(n, Input::Zero());
+  zero_warm_.assign(n, Input::Zero());
+  result_.message.reserve(sizeof message_buffer_);
+  solution_.message.reserve(sizeof message_buffer_);
   result_.plan.reserve(n);
   result_.predicted.reserve(n + 1);
   result_.reference.reserve(n + 1);
   result_.slack.reserve(n);
   result_.active_faces.reserve(n * max_points);
   solution_.inputs.reserve(n);
+  solution_.slack.reserve(n);
+  // Size the rollout buffers once, here, rather than on the first step.
+  model_.computeRollout(zero_warm_, solution_.rollout);
+}
+
+void CbmpcController::setMessage(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(message_buffer_, sizeof message_buffer_, format, args);
+  va_end(args);
+  result_.message.assign(message_buffer_);  // fits the reserved capacity: no allocation
 }
 
 void CbmpcController::reset() {
   previous_input_.setZero();
   previous_input2_.setZero();
   std::fill(warm_.begin(), warm_.end(), Input::Zero());
-  result_ = StepResult();
+  // Field by field, so that the reserved buffers keep their capacity.
+  result_.command.setZero();
+  result_.outcome = StepOutcome::kFallback;
+  result_.reason = FallbackReason::kNone;
+  result_.message.clear();
+  result_.plan.clear();
+  result_.predicted.clear();
+  result_.reference.clear();
+  result_.slack.clear();
+  result_.active_faces.clear();
+  result_.point_count = 0;
 }
 
-std::string CbmpcController::validateObstacles(const PointList& points) const {
+bool CbmpcController::invalidObstacles(const PointList& points) {
   if (static_cast<int>(points.size()) > settings_.ocp.max_obstacles) {
-    return std::to_string(points.size()) + " obstacle points, at most ocp.max_obstacles = " +
-           std::to_string(settings_.ocp.max_obstacles);
+    setMessage("%zu obstacle points, at most ocp.max_obstacles = %d", points.size(),
+               settings_.ocp.max_obstacles);
+    return true;
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite()) return "obstacle point " + std::to_string(i) + " is not finite";
+    if (!points[i].allFinite()) {
+      setMessage("obstacle point %zu is not finite", i);
+      return true;
+    }
   }
-  return {};
+  return false;
 }
 
 const StepResult& CbmpcController::step(const StepInput& input) {
   const auto start = Clock::now();
   const int n = settings_.ocp.horizon_steps;
-  std::string invalid;
-  if (!input.wrench.allFinite()) invalid = "wrench is not finite";
-  else if (!input.velocity.allFinite()) invalid = "measured velocity is not finite";
-  else invalid = validateObstacles(input.obstacles);
+  bool invalid = true;
+  if (!input.wrench.allFinite()) setMessage("wrench is not finite");
+  else if (!input.velocity.allFinite()) setMessage("measured velocity is not finite");
+  else invalid = invalidObstacles(input.obstacles);
 
-  if (!invalid.empty()) {
+  if (invalid) {
     data_.obstacles.clear();
     data_.barrier_floor.clear();
     data_.reference.assign(n + 1, State::Zero());
-    brake(FallbackReason::kInvalidInput, invalid);
+    brake(FallbackReason::kInvalidInput, previous_input_, previous_input2_);
   } else {
     admittanceReference(settings_.admittance, input.wrench, input.velocity, settings_.ocp.step_s,
                         n, data_.reference);
@@ -111,7 +141,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
       const double h0 = model_.cbf().barrier(data_.obstacles[i]);
       data_.barrier_floor[i] = std::min(h0, 0.0);
     }
-    solveAndCheck(warm_);
+    solveAndCheck(warm_, previous_input_, previous_input2_);
   }
 
   if (result_.outcome == StepOutcome::kFallback) {
@@ -131,40 +161,48 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
   const auto start = Clock::now();
   const int n = settings_.ocp.horizon_steps;
   data_ = data;
-  std::string invalid = validateObstacles(data.obstacles);
-  if (invalid.empty() && static_cast<int>(data.reference.size()) != n + 1) {
-    invalid = "reference has " + std::to_string(data.reference.size()) + " poses, expected N + 1";
+  // The braking profile of an invalid problem starts from the problem's own history; the
+  // controller's history is never touched here.
+  const Input u1 = data.previous_input.allFinite() ? data.previous_input : Input::Zero();
+  const Input u2 = data.previous_input2.allFinite() ? data.previous_input2 : Input::Zero();
+  bool invalid = invalidObstacles(data.obstacles);
+  if (!invalid && static_cast<int>(data.reference.size()) != n + 1) {
+    setMessage("reference has %zu poses, expected N + 1 = %d", data.reference.size(), n + 1);
+    invalid = true;
   }
-  if (invalid.empty() && !data.barrier_floor.empty() &&
+  if (!invalid && !data.barrier_floor.empty() &&
       data.barrier_floor.size() != data.obstacles.size()) {
-    invalid = "barrier_floor must be empty or have one entry per obstacle";
+    setMessage("barrier_floor must be empty or have one entry per obstacle");
+    invalid = true;
   }
-  if (invalid.empty() && !(data.previous_input.allFinite() && data.previous_input2.allFinite())) {
-    invalid = "previous inputs are not finite";
+  if (!invalid && !(data.previous_input.allFinite() && data.previous_input2.allFinite())) {
+    setMessage("previous inputs are not finite");
+    invalid = true;
   }
-  for (std::size_t k = 0; invalid.empty() && k < data.reference.size(); ++k) {
-    if (!data.reference[k].allFinite()) invalid = "reference is not finite";
+  for (std::size_t k = 0; !invalid && k < data.reference.size(); ++k) {
+    if (!data.reference[k].allFinite()) {
+      setMessage("reference pose %zu is not finite", k);
+      invalid = true;
+    }
   }
-  if (invalid.empty() && !warm.empty() && static_cast<int>(warm.size()) != n) {
-    invalid = "warm start has " + std::to_string(warm.size()) + " inputs, expected N";
+  if (!invalid && !warm.empty() && static_cast<int>(warm.size()) != n) {
+    setMessage("warm start has %zu inputs, expected N = %d", warm.size(), n);
+    invalid = true;
   }
-  if (!invalid.empty()) {
+  if (invalid) {
     data_.obstacles.clear();
     data_.barrier_floor.clear();
     data_.reference.assign(n + 1, State::Zero());
-    previous_input_ = data.previous_input.allFinite() ? data.previous_input : Input::Zero();
-    previous_input2_ = data.previous_input2.allFinite() ? data.previous_input2 : Input::Zero();
-    brake(FallbackReason::kInvalidInput, invalid);
+    brake(FallbackReason::kInvalidInput, u1, u2);
   } else {
-    previous_input_ = data.previous_input;
-    previous_input2_ = data.previous_input2;
-    solveAndCheck(warm.empty() ? InputSequence(n, Input::Zero()) : warm);
+    solveAndCheck(warm.empty() ? zero_warm_ : warm, u1, u2);
   }
   result_.solve_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   return result_;
 }
 
-void CbmpcController::solveAndCheck(const InputSequence& warm) {
+void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
+                                    const Input& u2) {
   solver_->solve(data_, warm, solution_);
 
   result_.iterations = solution_.evaluations;
@@ -179,7 +217,8 @@ void CbmpcController::solveAndCheck(const InputSequence& warm) {
     finite = solution_.inputs[k].allFinite() && std::isfinite(solution_.slack[k]);
   }
   if (!finite) {
-    brake(FallbackReason::kNonFinite, "solver returned non-finite or mis-sized numbers");
+    setMessage("solver returned non-finite or mis-sized numbers");
+    brake(FallbackReason::kNonFinite, u1, u2);
     return;
   }
   // Never trust the solver's own verdict: roll out and check every exact row here.
@@ -192,12 +231,14 @@ void CbmpcController::solveAndCheck(const InputSequence& warm) {
     const auto reason = solution_.status == SolveStatus::kTimeLimit
                             ? FallbackReason::kTimeLimit
                             : FallbackReason::kSolverFailure;
-    brake(reason, std::string(toString(solution_.status)) + ": " + solution_.message);
+    setMessage("%s: %s", toString(solution_.status), solution_.message.c_str());
+    brake(reason, u1, u2);
     return;
   }
   if (!(violation <= settings_.solver.feasibility_tolerance)) {
-    brake(FallbackReason::kRecheckFailed,
-          "plan violates a constraint by " + std::to_string(violation));
+    setMessage("plan violates a constraint by %.3g (tolerance %.3g)", violation,
+               settings_.solver.feasibility_tolerance);
+    brake(FallbackReason::kRecheckFailed, u1, u2);
     return;
   }
 
@@ -209,25 +250,25 @@ void CbmpcController::solveAndCheck(const InputSequence& warm) {
   result_.outcome =
       result_.max_slack > kSlackInUse ? StepOutcome::kSolvedWithSlack : StepOutcome::kSolved;
   result_.reason = FallbackReason::kNone;
-  result_.message = solution_.status == SolveStatus::kOuterLimit
-                        ? "working set did not settle; feasible plan used"
-                        : std::string();
+  if (solution_.status == SolveStatus::kOuterLimit) {
+    setMessage("working set did not settle; feasible plan used");
+  } else {
+    result_.message.clear();
+  }
   result_.max_violation = violation;
   result_.cost = solution_.cost;
   fillGeometry();
 }
 
-void CbmpcController::brake(FallbackReason reason, const std::string& message) {
+void CbmpcController::brake(FallbackReason reason, const Input& previous, const Input& previous2) {
   const int n = settings_.ocp.horizon_steps;
-  result_.command = brakingCommand(settings_.braking, previous_input_, previous_input2_,
-                                   settings_.ocp.step_s);
+  result_.command = brakingCommand(settings_.braking, previous, previous2, settings_.ocp.step_s);
   result_.outcome = StepOutcome::kFallback;
-  result_.reason = reason;
-  result_.message = message;
+  result_.reason = reason;  // result_.message was set by the caller
   // The braking profile continued over the horizon, for display and for the caller's checks.
   result_.plan.resize(n);
-  Input u1 = previous_input_;
-  Input u2 = previous_input2_;
+  Input u1 = previous;
+  Input u2 = previous2;
   result_.plan[0] = result_.command;
   for (int k = 1; k < n; ++k) {
     u2 = u1;

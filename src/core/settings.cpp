@@ -64,6 +64,11 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
   c.intRange("ocp.max_obstacles", ocp.max_obstacles, 0, 1000);
   c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
   c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");
+  c.nonNegative("solver.constraint_backoff", solver.constraint_backoff, "[m/s]");
+  if (std::isfinite(solver.constraint_backoff) && std::isfinite(solver.feasibility_tolerance) &&
+      solver.constraint_backoff > 0.1) {
+    c.add("solver.constraint_backoff", solver.constraint_backoff, "must be <= 0.1 m/s");
+  }
   c.positive("solver.relative_cost_tolerance", solver.relative_cost_tolerance, "");
   c.intRange("solver.max_inner_iterations", solver.max_inner_iterations, 1, 100000);
   c.intRange("solver.max_outer_iterations", solver.max_outer_iterations, 1, 1000);
@@ -95,7 +100,7 @@ std::string describe(const std::vector<SettingsViolation>& violations) {
   std::string text;
   for (const auto& v : violations) {
     if (!text.empty()) text += "; ";
-    text += v.key + " " + v.message;
+    text += v.key + ": " + v.message;
   }
   return text;
 }

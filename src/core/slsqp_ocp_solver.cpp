@@ -107,6 +107,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     face_mask_.assign(cells, 0);
     face_history_.assign(cells, 0);
     inputs_.resize(n_);
+    anchor_.resize(n_);
     grad_u_.resize(n_);
     row_grad_.resize(n_);
     slack_.assign(n_, 0.0);
@@ -114,6 +115,18 @@ class SlsqpOcpSolver final : public OcpSolver {
     last_x_.assign(4 * n_, std::numeric_limits<double>::quiet_NaN());
     const std::size_t max_rows = cells * kFaceCount + 6 * static_cast<std::size_t>(n_);
     tolerances_.assign(max_rows, settings_.inner_constraint_tolerance);
+    // Every buffer at its largest size now, so that a solve makes no allocation of its own.
+    zero_inputs_.assign(n_, Input::Zero());
+    model_.computeRollout(zero_inputs_, rollout_);
+    model_.computeRollout(zero_inputs_, anchor_rollout_);
+    grad_s_.assign(n_, 0.0);
+    values_.reserve(max_rows);
+    active_.reserve(max_rows);
+    x_grad_.assign(4 * n_, 0.0);
+    row_gradient_y_.assign(4 * n_, 0.0);
+    step_sum_.assign(n_, 0.0);
+    bounds_scratch_.assign(4 * n_, -HUGE_VAL);
+    certificate_rows_.resize(3 * n_, static_cast<Eigen::Index>(max_rows));
     cbf_rows_.reserve(cells * kFaceCount);
     bound_rows_.reserve(6 * static_cast<std::size_t>(n_));
     group_.reserve(max_points_);
@@ -144,7 +157,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     if (points > max_points_ || static_cast<int>(warm.size()) != n_ ||
         static_cast<int>(data.reference.size()) != n_ + 1) {
       sol.message = "OCP data does not match the solver's dimensions";
-      finish(sol, zeroInputs());
+      finish(sol, zero_inputs_);
       return;
     }
 
@@ -157,6 +170,13 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
     std::fill(slack_.begin(), slack_.end(), 0.0);
     initialiseWorkingSet(points);
+    anchor_ = inputs_;
+    model_.computeRollout(anchor_, anchor_rollout_);
+    if (!(model_.maxViolation(data, anchor_, slack_, anchor_rollout_) <=
+          settings_.feasibility_tolerance)) {
+      for (auto& u : anchor_) u.setZero();
+      model_.computeRollout(anchor_, anchor_rollout_);
+    }
 
     bool settled = runWorkingSetLoop(sol, /*with_slack=*/false);
     if (settled && !checkSlackCertificate(sol)) {
@@ -276,8 +296,9 @@ class SlsqpOcpSolver final : public OcpSolver {
     for (const CbfRow& row : self->cbf_rows_) {
       const Point2& p = data.obstacles[row.point];
       const double floor = data.floorOf(row.point);
-      result[i] = -(self->model_.row(self->rollout_, self->inputs_, row.k, p, row.face, floor) +
-                    self->slack_[row.k]);
+      result[i] = self->settings_.constraint_backoff -
+                  (self->model_.row(self->rollout_, self->inputs_, row.k, p, row.face, floor) +
+                   self->slack_[row.k]);
       if (grad) {
         double* g = grad + static_cast<std::size_t>(i) * nx;
         self->model_.rowGradient(self->rollout_, self->inputs_, row.k, p, row.face, floor,
@@ -386,10 +407,9 @@ class SlsqpOcpSolver final : public OcpSolver {
                                        tolerances_.data());
     }
     if (with_slack) {
-      std::vector<double>& lower = bounds_scratch_;
-      lower.assign(nx, -HUGE_VAL);
-      std::fill(lower.begin() + 3 * n_, lower.end(), 0.0);
-      nlopt_set_lower_bounds(opt, lower.data());
+      std::fill(bounds_scratch_.begin(), bounds_scratch_.begin() + 3 * n_, -HUGE_VAL);
+      std::fill(bounds_scratch_.begin() + 3 * n_, bounds_scratch_.end(), 0.0);
+      nlopt_set_lower_bounds(opt, bounds_scratch_.data());
     }
     nlopt_set_maxtime(opt, std::max(remainingTime(), 1e-4));
     encode(inputs_, slack_, x_.data());
@@ -404,7 +424,10 @@ class SlsqpOcpSolver final : public OcpSolver {
     bool finite = std::isfinite(f);
     for (const Input& u : inputs_) finite = finite && u.allFinite();
     if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) {
-      sol.message = std::string("NLopt SLSQP: ") + nlopt_result_to_string(result);
+      // nlopt_result_to_string() returns a short static name; the assignment fits the
+      // message's reserved capacity.
+      sol.message = "NLopt SLSQP failed: ";
+      sol.message += nlopt_result_to_string(result);
       return false;
     }
     if (!finite) {
@@ -435,6 +458,25 @@ class SlsqpOcpSolver final : public OcpSolver {
       }
       buildInnerRows(points);
       if (!runInner(sol, with_slack)) return false;
+      if (innerViolation(with_slack) > binding_tol) {
+        // SLSQP started outside the new rows and stopped there (NLopt's ftol test can fire on
+        // an infeasible iterate). Restart from u = 0 with every working row re-faced at u = 0,
+        // where each row holds by construction (gamma (h_0 - h_floor) >= 0).
+        for (auto& u : inputs_) u.setZero();
+        std::fill(slack_.begin(), slack_.end(), 0.0);
+        refaceAtRest(points);
+        if (!runInner(sol, with_slack)) return false;
+        if (innerViolation(with_slack) > binding_tol) {
+          sol.message = "SLSQP ended outside its own constraints, also from u = 0";
+          return false;
+        }
+      }
+      const bool exactly_feasible =
+          model_.maxViolation(*data_, inputs_, slack_, rollout_) <= settings_.feasibility_tolerance;
+      if (exactly_feasible) {
+        anchor_ = inputs_;
+        anchor_rollout_ = rollout_;
+      }
 
       bool changed = false;
       for (int k = 0; k < n_; ++k) {
@@ -449,7 +491,10 @@ class SlsqpOcpSolver final : public OcpSolver {
           std::uint8_t& history = face_history_[cell(k, i)];
           if (mask == 0) {
             if (r < -check_tol) {
-              mask = history = bit;
+              const int anchor_face = cbf.activeFace(
+                  FootprintCbf::bodyFramePoint(anchor_rollout_.states[k], p));
+              mask = static_cast<std::uint8_t>(1u << anchor_face);
+              history = mask;
               changed = true;
             }
             continue;
@@ -480,6 +525,36 @@ class SlsqpOcpSolver final : public OcpSolver {
     return false;
   }
 
+  // Every working cell takes the face its point has at rest (x_k = 0 for all k).
+  void refaceAtRest(int points) {
+    const FootprintCbf& cbf = model_.cbf();
+    for (int i = 0; i < points; ++i) {
+      const std::uint8_t bit =
+          static_cast<std::uint8_t>(1u << cbf.activeFace(data_->obstacles[i]));
+      for (int k = 0; k < n_; ++k) {
+        std::uint8_t& mask = face_mask_[cell(k, i)];
+        if (mask != 0) {
+          mask = bit;
+          face_history_[cell(k, i)] |= bit;
+        }
+      }
+    }
+  }
+
+  // Largest violation of the rows SLSQP was given, at inputs_/slack_.
+  double innerViolation(bool with_slack) {
+    const unsigned nx = static_cast<unsigned>((with_slack ? 4 : 3) * n_);
+    const unsigned m = static_cast<unsigned>(cbf_rows_.size() + bound_rows_.size());
+    if (m == 0) return 0.0;
+    values_.resize(m);
+    encode(inputs_, slack_, x_.data());
+    last_nx_ = 0;
+    constraints(m, values_.data(), nx, x_.data(), nullptr, this);
+    double worst = 0.0;
+    for (unsigned i = 0; i < m; ++i) worst = std::max(worst, values_[i]);
+    return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
+  }
+
   // Estimates the CBF multipliers at the hard solution by least squares on the binding rows,
   // grad J = sum_i mu_i grad r_i, and checks sum_{i at step k} mu_i <= rho_1 for every k.
   bool checkSlackCertificate(OcpSolution& sol) {
@@ -487,26 +562,25 @@ class SlsqpOcpSolver final : public OcpSolver {
     const unsigned m = static_cast<unsigned>(cbf_rows_.size() + bound_rows_.size());
     if (m == 0) return true;
     values_.resize(m);
-    jacobian_.resize(static_cast<std::size_t>(m) * nx);
-    x_grad_.resize(nx);
     encode(inputs_, slack_, x_.data());
     last_nx_ = 0;
-    constraints(m, values_.data(), nx, x_.data(), jacobian_.data(), this);
-    objective(nx, x_.data(), x_grad_.data(), this);
+    constraints(m, values_.data(), nx, x_.data(), nullptr, this);
     active_.clear();
     for (unsigned i = 0; i < m; ++i) {
       if (values_[i] > -settings_.feasibility_tolerance) active_.push_back(i);
     }
     if (active_.empty()) return true;
-    Eigen::MatrixXd a(nx, active_.size());
-    for (std::size_t c = 0; c < active_.size(); ++c) {
-      // grad r = -grad c.
-      for (unsigned j = 0; j < nx; ++j) a(j, c) = -jacobian_[active_[c] * nx + j];
+    objective(nx, x_.data(), x_grad_.data(), this);
+    const Eigen::Index count = static_cast<Eigen::Index>(active_.size());
+    for (Eigen::Index c = 0; c < count; ++c) {
+      rowGradientInVariables(active_[c], nx);  // gradient of c = -r
+      for (unsigned j = 0; j < nx; ++j) certificate_rows_(j, c) = -row_gradient_y_[j];
     }
     const Eigen::Map<const Eigen::VectorXd> grad_j(x_grad_.data(), nx);
-    const Eigen::VectorXd mu = a.colPivHouseholderQr().solve(grad_j);
-    step_sum_.assign(n_, 0.0);
-    for (std::size_t c = 0; c < active_.size(); ++c) {
+    const Eigen::VectorXd mu =
+        certificate_rows_.leftCols(count).colPivHouseholderQr().solve(grad_j);
+    std::fill(step_sum_.begin(), step_sum_.end(), 0.0);
+    for (Eigen::Index c = 0; c < count; ++c) {
       if (active_[c] < cbf_rows_.size() && std::isfinite(mu[c])) {
         step_sum_[cbf_rows_[active_[c]].k] += std::max(mu[c], 0.0);
       }
@@ -515,12 +589,27 @@ class SlsqpOcpSolver final : public OcpSolver {
     return sol.max_multiplier_sum <= model_.settings().slack_weight_linear;
   }
 
+  // Gradient (in the SLSQP variables, hard formulation) of NLopt row `index` (c = -r) into
+  // row_gradient_y_, at the state decoded last.
+  void rowGradientInVariables(unsigned index, unsigned nx) {
+    double* g = row_gradient_y_.data();
+    if (index < cbf_rows_.size()) {
+      const CbfRow& row = cbf_rows_[index];
+      const Point2& p = data_->obstacles[row.point];
+      model_.rowGradient(rollout_, inputs_, row.k, p, row.face, data_->floorOf(row.point),
+                         row_grad_);
+      toVariableGradient(row_grad_, row.k, -1.0, g);
+      return;
+    }
+    const BoundRow& b = bound_rows_[index - cbf_rows_.size()];
+    std::fill(g, g + nx, 0.0);
+    for (int j = b.k; j < n_; ++j) g[b.channel * n_ + j] = b.sign * g_[b.channel](b.k, j);
+  }
+
   // ---- bookkeeping ------------------------------------------------------------------------
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
   double remainingTime() const { return settings_.max_solve_time_s - elapsed(); }
   bool timeUp() const { return remainingTime() <= 0.0; }
-
-  InputSequence zeroInputs() const { return InputSequence(n_, Input::Zero()); }
 
   void finish(OcpSolution& sol, const InputSequence& inputs) {
     sol.inputs = inputs;
@@ -553,6 +642,11 @@ class SlsqpOcpSolver final : public OcpSolver {
 
   InputSequence inputs_;
   std::vector<double> slack_;
+  // The last plan that passed the exact check (u = 0 if none yet): newly violated rows take
+  // their face from it, because faces read at an infeasible iterate (a plan through a wall
+  // sees the wall behind it) describe the wrong side of the point.
+  InputSequence anchor_;
+  Rollout anchor_rollout_;
   Rollout rollout_;
   InputSequence grad_u_;
   std::vector<double> grad_s_;
@@ -570,8 +664,10 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<int> group_;
   std::vector<int> hull_;
 
+  InputSequence zero_inputs_;
   std::vector<double> values_;
-  std::vector<double> jacobian_;
+  std::vector<double> row_gradient_y_;
+  Eigen::MatrixXd certificate_rows_;  // gradients of the binding rows, one per column
   std::vector<double> x_grad_;
   std::vector<unsigned> active_;
   std::vector<double> step_sum_;

@@ -65,6 +65,9 @@ struct StepResult {
   double solve_time_s = 0.0;
 };
 
+/// After construction the controller makes no heap allocation of its own: every buffer is
+/// sized for ocp.horizon_steps and ocp.max_obstacles here, and messages are formatted into
+/// reserved storage. (NLopt allocates its work arrays inside each SLSQP run.)
 class CbmpcController {
  public:
   /// `settings` must pass validate(); throws std::invalid_argument otherwise. `solver`
@@ -89,10 +92,13 @@ class CbmpcController {
   const Input& previousCommand() const { return previous_input_; }
 
  private:
-  void solveAndCheck(const InputSequence& warm);
-  void brake(FallbackReason reason, const std::string& message);
-  std::string validateObstacles(const PointList& points) const;
+  // `u1`, `u2`: the last two applied commands the braking profile starts from.
+  void solveAndCheck(const InputSequence& warm, const Input& u1, const Input& u2);
+  void brake(FallbackReason reason, const Input& previous, const Input& previous2);
+  // Writes why the points are unusable into message_buffer_; false if they are usable.
+  bool invalidObstacles(const PointList& points);
   void fillGeometry();
+  void setMessage(const char* format, ...) __attribute__((format(printf, 2, 3)));
 
   CbmpcSettings settings_;
   OcpModel model_;
@@ -103,6 +109,8 @@ class CbmpcController {
   StepResult result_;
   Input previous_input_ = Input::Zero();
   Input previous_input2_ = Input::Zero();
+  InputSequence zero_warm_;
+  char message_buffer_[256] = {};
 };
 
 }  // namespace iwander_cbmpc

@@ -45,6 +45,9 @@ struct OcpSettings {
 struct SolverSettings {
   /// Tolerance NLopt applies to each inner inequality row [same unit as the row, m/s].
   double inner_constraint_tolerance = 1e-8;
+  /// SLSQP sees every CBF row as r >= backoff, so that the returned plan keeps a margin over
+  /// NLopt's tolerance: a walker held at a wall rests at h >= backoff / gamma > 0 [m/s].
+  double constraint_backoff = 1e-7;
   /// The returned plan must satisfy every exact CBF row to this plus its slack [m/s].
   double feasibility_tolerance = 1e-6;
   /// Relative change of the cost at which one inner SLSQP solve stops.

@@ -1,0 +1,114 @@
+#include "iwander_cbmpc/core/variable_admittance.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/core/footprint_cbf.h"
+
+namespace iwander_cbmpc {
+namespace {
+
+// Below this planar speed the walker is taken as at rest: the direction of motion is undefined,
+// so no obstacle can be "ahead" and no extra damping is added (header contract).
+constexpr double kRestSpeed = 1e-6;
+
+// A point this close to the base centre has no usable direction dp_hat; it lies deep inside
+// the footprint, where the CB-MPC's escape rule, not the AC's damping, is what matters.
+constexpr double kMinPointRange = 1e-12;
+
+bool allFinite(const PointList& points) {
+  return std::all_of(points.begin(), points.end(),
+                     [](const Point2& p) { return p.allFinite(); });
+}
+
+// w_d(d): 1 inside d_min, linear down to 0 at d_0, 0 beyond.
+double distanceWeight(const VariableAdmittanceSettings& s, double d) {
+  if (d <= s.saturation_distance) return 1.0;
+  if (d >= s.activation_distance) return 0.0;
+  return (s.activation_distance - d) / (s.activation_distance - s.saturation_distance);
+}
+
+// The AC has no validate() for the footprint and the limit, so they get the same
+// "key message" form as describe() produces.
+std::string describeGeometry(const FootprintSettings& footprint, const Eigen::Vector3d& limit) {
+  std::vector<SettingsViolation> out;
+  auto positive = [&out](const std::string& key, double v) {
+    if (std::isfinite(v) && v > 0.0) return;  // written as "holds" so NaN fails
+    std::ostringstream os;
+    os << "is " << v << ", must be finite and > 0";
+    out.push_back({key, os.str()});
+  };
+  positive("footprint.half_length", footprint.half_length);
+  positive("footprint.half_width", footprint.half_width);
+  for (int d = 0; d < 3; ++d) positive("input_limit[" + std::to_string(d) + "]", limit[d]);
+  return describe(out);
+}
+
+}  // namespace
+
+VariableAdmittance::VariableAdmittance(const VariableAdmittanceSettings& settings,
+                                       const FootprintSettings& footprint,
+                                       const Eigen::Vector3d& input_limit)
+    : settings_(settings), footprint_(footprint), input_limit_(input_limit) {
+  const auto violations = validate(settings);
+  if (!violations.empty()) throw std::invalid_argument(describe(violations));
+  const std::string geometry = describeGeometry(footprint, input_limit);
+  if (!geometry.empty()) throw std::invalid_argument(geometry);
+}
+
+Eigen::Matrix2d VariableAdmittance::extraDamping(const Input& velocity,
+                                                 const PointList& obstacles) const {
+  Eigen::Matrix2d extra = Eigen::Matrix2d::Zero();
+  const Eigen::Vector2d planar = velocity.head<2>();
+  if (!planar.allFinite()) return extra;
+  const double speed = planar.norm();
+  if (speed < kRestSpeed) return extra;
+  const Eigen::Vector2d u_hat = planar / speed;
+
+  const FootprintCbf cbf(footprint_);
+  for (const Point2& p : obstacles) {
+    if (!p.allFinite()) continue;
+    const double range = p.norm();
+    if (range < kMinPointRange) continue;
+    const Eigen::Vector2d p_hat = p / range;
+    const double g_dir = std::max(0.0, u_hat.dot(p_hat));
+    const double alpha =
+        settings_.max_extra_damping * distanceWeight(settings_, cbf.clearance(p)) * g_dir;
+    extra += alpha * p_hat * p_hat.transpose();
+  }
+  return extra;
+}
+
+Input VariableAdmittance::step(const Input& velocity, const Wrench& wrench,
+                               const PointList& obstacles, double step_s) const {
+  // A zero command makes the caller brake; a non-positive period has no meaningful update.
+  if (!velocity.allFinite() || !wrench.allFinite() || !allFinite(obstacles) ||
+      !std::isfinite(step_s) || step_s <= 0.0) {
+    return Input::Zero();
+  }
+  const Eigen::Vector3d& mass = settings_.admittance.mass;
+  const Eigen::Vector3d& damping = settings_.admittance.damping;
+
+  // (M + T D) v_{k+1} = M v_k + T F on the planar block; M + T D is symmetric positive
+  // definite (dD is a sum of PSD projections), so LDLT is exact and stable.
+  const Eigen::Matrix2d planar_mass = mass.head<2>().asDiagonal();
+  const Eigen::Matrix2d planar_damping =
+      Eigen::Matrix2d(damping.head<2>().asDiagonal()) + extraDamping(velocity, obstacles);
+  const Eigen::Matrix2d lhs = planar_mass + step_s * planar_damping;
+  const Eigen::Vector2d rhs = planar_mass * velocity.head<2>() + step_s * wrench.head<2>();
+
+  Input next;
+  next.head<2>() = lhs.ldlt().solve(rhs);
+  next.z() = (mass.z() * velocity.z() + step_s * wrench.z()) / (mass.z() + step_s * damping.z());
+
+  // Huge but finite inputs can still overflow; the caller then brakes as for NaN input.
+  if (!next.allFinite()) return Input::Zero();
+  return next.cwiseMax(-input_limit_).cwiseMin(input_limit_);
+}
+
+}  // namespace iwander_cbmpc

@@ -1,0 +1,883 @@
+// The contracts of the C API (cbmpc.h), one test per promise the header makes: defaults fill
+// every field, each invalid setting has its own code, NULL and short buffers are refused,
+// invalid input brakes, solve_problem leaves the history alone, reset returns to rest, a point
+// inside the footprint is never driven deeper, and nothing allocates after cbmpc_create().
+// Only the public header is used.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <new>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/cbmpc.h"
+
+// cbmpc.h promises that every allocation happens in cbmpc_create(). The library's C++ code
+// allocates through the global operator new, which this executable replaces (the dynamic linker
+// binds the library's calls to it), so a test can count what a call allocates. C allocations
+// inside NLopt go through malloc and are not counted.
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_count_allocations.load()) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return ::operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPush = 20.0;  // [N] forward push: 1 m/s steady state of the default admittance
+
+using Handle = std::unique_ptr<cbmpc_controller, decltype(&cbmpc_destroy)>;
+
+cbmpc_settings defaults() {
+  cbmpc_settings s;
+  EXPECT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  return s;
+}
+
+// The defaults with a generous solve budget: these tests check behaviour, not timing, and a
+// loaded CI machine must not turn a solve into a time-limit fallback (which would break the
+// 1e-12 comparisons between handles).
+cbmpc_settings testSettings() {
+  cbmpc_settings s = defaults();
+  s.max_solve_time = 1.0;
+  return s;
+}
+
+Handle create(const cbmpc_settings& s = testSettings()) {
+  cbmpc_controller* c = nullptr;
+  char message[512] = "";
+  const cbmpc_status status = cbmpc_create(&s, &c, message, sizeof message);
+  EXPECT_EQ(status, CBMPC_OK) << message;
+  EXPECT_NE(c, nullptr);
+  return Handle(c, &cbmpc_destroy);
+}
+
+cbmpc_step_input stepInput(double fx, const double velocity[3] = nullptr,
+                           const std::vector<double>& points = {}) {
+  cbmpc_step_input in;
+  in.wrench[0] = fx;
+  in.wrench[1] = 0.0;
+  in.wrench[2] = 0.0;
+  for (int d = 0; d < 3; ++d) in.velocity[d] = velocity ? velocity[d] : 0.0;
+  in.points = points.empty() ? nullptr : points.data();
+  in.n_points = points.size() / 2;
+  return in;
+}
+
+cbmpc_step_info info(const cbmpc_controller* c) {
+  cbmpc_step_info i;
+  std::memset(&i, 0, sizeof i);
+  EXPECT_EQ(cbmpc_get_step_info(c, &i), CBMPC_OK);
+  return i;
+}
+
+std::vector<double> plan(const cbmpc_controller* c, int n) {
+  std::vector<double> u(3 * static_cast<std::size_t>(n), kNaN);
+  EXPECT_EQ(cbmpc_get_plan(c, u.data(), u.size()), CBMPC_OK);
+  return u;
+}
+
+// Closed loop with perfect tracking (measured velocity = last command): returns the last command.
+std::vector<double> driveForward(cbmpc_controller* c, int steps) {
+  double velocity[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < steps; ++k) {
+    const cbmpc_step_input in = stepInput(kPush, velocity);
+    EXPECT_EQ(cbmpc_step(c, &in), CBMPC_OK) << cbmpc_last_error(c);
+    EXPECT_EQ(cbmpc_get_command(c, velocity), CBMPC_OK);
+  }
+  return {velocity[0], velocity[1], velocity[2]};
+}
+
+// ---- the settings fields, as the header declares them -----------------------------------------
+
+enum class Kind { kPositive, kNonNegative, kRatio, kInt };
+
+struct Field {
+  const char* name;      // the C field name, which the error message must mention
+  std::size_t offset;
+  bool is_int;
+  int count;             // 1 or 3 elements
+  Kind kind;
+  cbmpc_status code;
+  int lo = 0, hi = 0;    // documented range of an int field
+};
+
+#define CBMPC_DOUBLE_FIELD(field, n, kind, code) \
+  Field{#field, offsetof(cbmpc_settings, field), false, n, Kind::kind, code}
+#define CBMPC_INT_FIELD(field, lo, hi, code) \
+  Field{#field, offsetof(cbmpc_settings, field), true, 1, Kind::kInt, code, lo, hi}
+
+// Header order; the layout test below proves no field is missing.
+const std::vector<Field>& fields() {
+  static const std::vector<Field> table = {
+      CBMPC_DOUBLE_FIELD(admittance_mass, 3, kPositive, CBMPC_ERROR_INVALID_ADMITTANCE_MASS),
+      CBMPC_DOUBLE_FIELD(admittance_damping, 3, kPositive, CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING),
+      CBMPC_DOUBLE_FIELD(footprint_half_length, 1, kPositive,
+                         CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH),
+      CBMPC_DOUBLE_FIELD(footprint_half_width, 1, kPositive,
+                         CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH),
+      CBMPC_INT_FIELD(horizon_steps, 2, 200, CBMPC_ERROR_INVALID_HORIZON_STEPS),
+      CBMPC_DOUBLE_FIELD(step_time, 1, kPositive, CBMPC_ERROR_INVALID_STEP_TIME),
+      CBMPC_DOUBLE_FIELD(weight_tracking, 3, kPositive, CBMPC_ERROR_INVALID_WEIGHT_TRACKING),
+      CBMPC_DOUBLE_FIELD(weight_effort, 3, kPositive, CBMPC_ERROR_INVALID_WEIGHT_EFFORT),
+      CBMPC_DOUBLE_FIELD(weight_jerk, 3, kNonNegative, CBMPC_ERROR_INVALID_WEIGHT_JERK),
+      CBMPC_DOUBLE_FIELD(cbf_rate, 1, kPositive, CBMPC_ERROR_INVALID_CBF_RATE),
+      CBMPC_DOUBLE_FIELD(input_limit, 3, kPositive, CBMPC_ERROR_INVALID_INPUT_LIMIT),
+      CBMPC_DOUBLE_FIELD(slack_weight_linear, 1, kNonNegative,
+                         CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR),
+      CBMPC_DOUBLE_FIELD(slack_weight_quadratic, 1, kPositive,
+                         CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC),
+      CBMPC_INT_FIELD(max_obstacles, 0, 1000, CBMPC_ERROR_INVALID_MAX_OBSTACLES),
+      CBMPC_DOUBLE_FIELD(inner_constraint_tolerance, 1, kPositive,
+                         CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE),
+      CBMPC_DOUBLE_FIELD(constraint_backoff, 1, kNonNegative,
+                         CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF),
+      CBMPC_DOUBLE_FIELD(feasibility_tolerance, 1, kPositive,
+                         CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE),
+      CBMPC_DOUBLE_FIELD(relative_cost_tolerance, 1, kPositive,
+                         CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE),
+      CBMPC_INT_FIELD(max_inner_iterations, 1, 100000, CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS),
+      CBMPC_INT_FIELD(max_outer_iterations, 1, 1000, CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS),
+      CBMPC_DOUBLE_FIELD(max_solve_time, 1, kPositive, CBMPC_ERROR_INVALID_MAX_SOLVE_TIME),
+      CBMPC_DOUBLE_FIELD(working_set_margin, 1, kNonNegative,
+                         CBMPC_ERROR_INVALID_WORKING_SET_MARGIN),
+      CBMPC_DOUBLE_FIELD(bound_activation_ratio, 1, kRatio,
+                         CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO),
+      CBMPC_DOUBLE_FIELD(braking_deceleration, 3, kPositive,
+                         CBMPC_ERROR_INVALID_BRAKING_DECELERATION),
+      CBMPC_DOUBLE_FIELD(braking_jerk, 3, kPositive, CBMPC_ERROR_INVALID_BRAKING_JERK),
+  };
+  return table;
+}
+
+std::size_t elementSize(const Field& f) { return f.is_int ? sizeof(int) : sizeof(double); }
+
+double* doubleAt(cbmpc_settings& s, const Field& f, int i) {
+  return reinterpret_cast<double*>(reinterpret_cast<unsigned char*>(&s) + f.offset) + i;
+}
+int* intAt(cbmpc_settings& s, const Field& f) {
+  return reinterpret_cast<int*>(reinterpret_cast<unsigned char*>(&s) + f.offset);
+}
+
+std::vector<double> invalidDoubles(Kind kind) {
+  switch (kind) {
+    case Kind::kPositive: return {kNaN, kInf, -kInf, 0.0, -0.0, -1.0};
+    case Kind::kNonNegative: return {kNaN, kInf, -kInf, -1e-12, -1.0};
+    case Kind::kRatio: return {kNaN, kInf, -kInf, 0.0, -0.5, 1.0 + 1e-12, 2.0};
+    case Kind::kInt: break;
+  }
+  return {};
+}
+
+std::vector<double> validBoundaryDoubles(Kind kind) {
+  switch (kind) {
+    case Kind::kPositive: return {1e-3};
+    case Kind::kNonNegative: return {0.0};
+    case Kind::kRatio: return {1.0, 1e-3};
+    case Kind::kInt: break;
+  }
+  return {};
+}
+
+std::vector<int> invalidInts(const Field& f) {
+  std::vector<int> v = {f.lo - 1, std::numeric_limits<int>::min()};
+  if (f.hi > f.lo) {
+    v.push_back(f.hi + 1);
+    v.push_back(std::numeric_limits<int>::max());
+  }
+  return v;
+}
+
+std::vector<int> validBoundaryInts(const Field& f) {
+  std::vector<int> v = {f.lo};
+  if (f.hi > f.lo) v.push_back(f.hi);
+  return v;
+}
+
+// One invalid settings struct and what it must be reported as.
+struct Case {
+  std::string what;
+  cbmpc_settings settings;
+  const Field* field;
+};
+
+std::vector<Case> invalidCases() {
+  std::vector<Case> cases;
+  for (const Field& f : fields()) {
+    if (f.is_int) {
+      for (int v : invalidInts(f)) {
+        Case c{std::string(f.name) + " = " + std::to_string(v), defaults(), &f};
+        *intAt(c.settings, f) = v;
+        cases.push_back(c);
+      }
+      continue;
+    }
+    for (int i = 0; i < f.count; ++i) {
+      for (double v : invalidDoubles(f.kind)) {
+        Case c{std::string(f.name) + "[" + std::to_string(i) + "] = " + std::to_string(v),
+               defaults(), &f};
+        *doubleAt(c.settings, f, i) = v;
+        cases.push_back(c);
+      }
+    }
+  }
+  return cases;
+}
+
+// ---- (a) defaults ----------------------------------------------------------------------------
+
+TEST(CapiSettingsLayout, FieldTableCoversTheWholeStruct) {
+  // Each field starts where the previous one ends, plus only the padding its alignment needs,
+  // and the struct ends after the last: a field added to the header must be added here too.
+  std::size_t end = 0;
+  for (const Field& f : fields()) {
+    const std::size_t align = f.is_int ? alignof(int) : alignof(double);
+    const std::size_t expected = (end + align - 1) / align * align;
+    EXPECT_EQ(f.offset, expected) << f.name << ": a field before it is missing from the table";
+    end = f.offset + f.count * elementSize(f);
+  }
+  EXPECT_EQ(sizeof(cbmpc_settings), (end + alignof(double) - 1) / alignof(double) * alignof(double))
+      << "fields after the last one in the table";
+  EXPECT_EQ(fields().size(), 25u);
+}
+
+TEST(CapiDefaults, OverwriteEveryFieldOfASentinelFilledStruct) {
+  cbmpc_settings s;
+  std::memset(&s, 0xA5, sizeof s);
+  unsigned char sentinel[sizeof(double)];
+  std::memset(sentinel, 0xA5, sizeof sentinel);
+  ASSERT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  for (const Field& f : fields()) {
+    for (int i = 0; i < f.count; ++i) {
+      const unsigned char* bytes =
+          reinterpret_cast<const unsigned char*>(&s) + f.offset + i * elementSize(f);
+      EXPECT_NE(std::memcmp(bytes, sentinel, elementSize(f)), 0)
+          << f.name << "[" << i << "] still holds the 0xA5 sentinel";
+    }
+  }
+  char message[256] = "unset";
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK) << message;
+  EXPECT_STREQ(message, "") << "a successful validation writes an empty message";
+}
+
+TEST(CapiDefaults, OverwriteEveryFieldOfANaNFilledStruct) {
+  cbmpc_settings s;
+  std::memset(&s, 0, sizeof s);
+  constexpr int kIntSentinel = -123456789;
+  for (const Field& f : fields()) {
+    for (int i = 0; i < f.count; ++i) {
+      if (f.is_int) *intAt(s, f) = kIntSentinel;
+      else *doubleAt(s, f, i) = kNaN;
+    }
+  }
+  ASSERT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  for (const Field& f : fields()) {
+    for (int i = 0; i < f.count; ++i) {
+      if (f.is_int) EXPECT_NE(*intAt(s, f), kIntSentinel) << f.name;
+      else EXPECT_TRUE(std::isfinite(*doubleAt(s, f, i))) << f.name << "[" << i << "]";
+    }
+  }
+  EXPECT_EQ(cbmpc_validate_settings(&s, nullptr, 0), CBMPC_OK);
+}
+
+TEST(CapiDefaults, NullIsRefused) {
+  EXPECT_EQ(cbmpc_default_settings(nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+}
+
+// ---- (b) each invalid setting has its own code ------------------------------------------------
+
+TEST(CapiInvalidSettings, CodesAreDistinctFromEachOtherAndFromTheCallErrors) {
+  std::set<int> codes = {CBMPC_OK,
+                         CBMPC_ERROR_NULL_ARGUMENT,
+                         CBMPC_ERROR_INVALID_INPUT,
+                         CBMPC_ERROR_TOO_MANY_POINTS,
+                         CBMPC_ERROR_BUFFER_TOO_SMALL,
+                         CBMPC_ERROR_OUT_OF_MEMORY,
+                         CBMPC_ERROR_INTERNAL,
+                         CBMPC_ERROR_NO_RESULT};
+  ASSERT_EQ(codes.size(), 8u);
+  for (const Field& f : fields()) {
+    EXPECT_TRUE(codes.insert(f.code).second) << f.name << " shares code " << f.code;
+    // Distinct strings too, so a log line names the field without the number.
+    EXPECT_NE(std::string(cbmpc_status_string(f.code)).find(f.name), std::string::npos)
+        << cbmpc_status_string(f.code);
+  }
+}
+
+TEST(CapiInvalidSettings, ValidateAndCreateReturnTheFieldsOwnCode) {
+  for (const Case& c : invalidCases()) {
+    SCOPED_TRACE(c.what);
+    EXPECT_EQ(cbmpc_validate_settings(&c.settings, nullptr, 0), c.field->code);
+    char message[512] = "";
+    EXPECT_EQ(cbmpc_validate_settings(&c.settings, message, sizeof message), c.field->code);
+    EXPECT_STRNE(message, "");
+    // *out is cleared even when it held a pointer: a caller never sees a stale handle.
+    cbmpc_controller* dummy = reinterpret_cast<cbmpc_controller*>(&message);
+    cbmpc_controller* out = dummy;
+    char create_message[512] = "";
+    EXPECT_EQ(cbmpc_create(&c.settings, &out, create_message, sizeof create_message),
+              c.field->code);
+    EXPECT_EQ(out, nullptr);
+    if (out != nullptr && out != dummy) cbmpc_destroy(out);
+    EXPECT_STREQ(create_message, message) << "create and validate describe the same problem";
+  }
+}
+
+TEST(CapiInvalidSettings, MessageNamesTheCField) {
+  // The caller wrote a C field name; the message must lead back to it. The library names
+  // fields by their dotted settings key ("admittance.mass" for admittance_mass, shared with the
+  // parameter files), so '.' is read as '_' before looking for the C name.
+  for (const Case& c : invalidCases()) {
+    SCOPED_TRACE(c.what);
+    char message[512] = "";
+    cbmpc_validate_settings(&c.settings, message, sizeof message);
+    std::string text(message);
+    for (char& ch : text) ch = ch == '.' ? '_' : ch;
+    EXPECT_NE(text.find(c.field->name), std::string::npos)
+        << "message \"" << message << "\" does not mention " << c.field->name;
+  }
+}
+
+TEST(CapiInvalidSettings, DocumentedBoundaryValuesAreValid) {
+  for (const Field& f : fields()) {
+    if (f.is_int) {
+      for (int v : validBoundaryInts(f)) {
+        cbmpc_settings s = defaults();
+        *intAt(s, f) = v;
+        char message[512] = "";
+        EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK)
+            << f.name << " = " << v << ": " << message;
+      }
+      continue;
+    }
+    for (double v : validBoundaryDoubles(f.kind)) {
+      cbmpc_settings s = defaults();
+      for (int i = 0; i < f.count; ++i) *doubleAt(s, f, i) = v;
+      char message[512] = "";
+      EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK)
+          << f.name << " = " << v << ": " << message;
+    }
+  }
+}
+
+TEST(CapiInvalidSettings, MessageIsTruncatedAndTerminatedWithinTheBuffer) {
+  cbmpc_settings s = defaults();
+  s.cbf_rate = -1.0;
+  char message[16];
+  std::memset(message, 'x', sizeof message);
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, 8), CBMPC_ERROR_INVALID_CBF_RATE);
+  EXPECT_EQ(std::strlen(message), 7u);
+  EXPECT_EQ(message[8], 'x') << "wrote past message_size";
+  std::memset(message, 'x', sizeof message);
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, 0), CBMPC_ERROR_INVALID_CBF_RATE);
+  EXPECT_EQ(message[0], 'x') << "message_size 0 must leave the buffer alone";
+}
+
+TEST(CapiInvalidSettings, FirstInvalidFieldWins) {
+  // With two bad fields the code is the first one's in header order, as documented.
+  cbmpc_settings s = defaults();
+  s.braking_jerk[2] = 0.0;
+  s.step_time = kNaN;
+  EXPECT_EQ(cbmpc_validate_settings(&s, nullptr, 0), CBMPC_ERROR_INVALID_STEP_TIME);
+}
+
+// ---- (c) NULL arguments ----------------------------------------------------------------------
+
+TEST(CapiNull, CreateRefusesNullSettingsAndNullOut) {
+  const cbmpc_settings s = defaults();
+  cbmpc_controller* out = reinterpret_cast<cbmpc_controller*>(&out);
+  EXPECT_EQ(cbmpc_create(nullptr, &out, nullptr, 0), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(out, nullptr);
+  EXPECT_EQ(cbmpc_create(&s, nullptr, nullptr, 0), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_validate_settings(nullptr, nullptr, 0), CBMPC_ERROR_NULL_ARGUMENT);
+}
+
+TEST(CapiNull, EveryCallWithANullControllerIsRefused) {
+  const cbmpc_step_input in = stepInput(kPush);
+  std::vector<double> reference(3 * 21, 0.0);
+  cbmpc_problem problem{};
+  problem.reference = reference.data();
+  cbmpc_step_info i;
+  double buffer[3 * 201];
+  int faces[16];
+  EXPECT_EQ(cbmpc_step(nullptr, &in), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_solve_problem(nullptr, &problem), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_reset(nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_step_info(nullptr, &i), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_command(nullptr, buffer), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_plan(nullptr, buffer, 3 * 201), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_predicted_states(nullptr, buffer, 3 * 201), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_reference(nullptr, buffer, 3 * 201), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_slack(nullptr, buffer, 3 * 201), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_active_faces(nullptr, faces, 16), CBMPC_ERROR_NULL_ARGUMENT);
+  ASSERT_NE(cbmpc_last_error(nullptr), nullptr);
+  cbmpc_destroy(nullptr);  // documented no-op: reaching the next line is the check
+  SUCCEED();
+}
+
+TEST(CapiNull, NullOutputBuffersAreRefused) {
+  Handle c = create();
+  const cbmpc_step_input in = stepInput(kPush);
+  ASSERT_EQ(cbmpc_step(c.get(), &in), CBMPC_OK);
+  EXPECT_EQ(cbmpc_get_step_info(c.get(), nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_command(c.get(), nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_plan(c.get(), nullptr, 60), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_predicted_states(c.get(), nullptr, 63), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_reference(c.get(), nullptr, 63), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_get_slack(c.get(), nullptr, 20), CBMPC_ERROR_NULL_ARGUMENT);
+}
+
+TEST(CapiNull, NullStepInputOrPointsIsRefusedAndBrakes) {
+  Handle c = create();
+  const std::vector<double> before = driveForward(c.get(), 5);
+  ASSERT_GT(before[0], 0.05);
+  EXPECT_EQ(cbmpc_step(c.get(), nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+  cbmpc_step_info i = info(c.get());
+  EXPECT_EQ(i.outcome, CBMPC_OUTCOME_FALLBACK);
+  EXPECT_LE(std::abs(i.command[0]), std::abs(before[0]));
+
+  cbmpc_step_input in = stepInput(kPush, i.command);
+  in.n_points = 3;  // points stays NULL
+  EXPECT_EQ(cbmpc_step(c.get(), &in), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(info(c.get()).outcome, CBMPC_OUTCOME_FALLBACK);
+
+  cbmpc_problem problem{};  // reference NULL
+  EXPECT_EQ(cbmpc_solve_problem(c.get(), nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_solve_problem(c.get(), &problem), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+}
+
+// ---- (d) getters before a result, short buffers ---------------------------------------------
+
+void expectNoResult(const cbmpc_controller* c) {
+  cbmpc_step_info i;
+  double buffer[3 * 21];
+  int faces[20 * 20];
+  EXPECT_EQ(cbmpc_get_step_info(c, &i), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_command(c, buffer), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_plan(c, buffer, 60), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_predicted_states(c, buffer, 63), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_reference(c, buffer, 63), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_slack(c, buffer, 20), CBMPC_ERROR_NO_RESULT);
+  EXPECT_EQ(cbmpc_get_active_faces(c, faces, 400), CBMPC_ERROR_NO_RESULT);
+}
+
+TEST(CapiGetters, BeforeAnyStepReturnNoResult) {
+  Handle c = create();
+  expectNoResult(c.get());
+}
+
+TEST(CapiGetters, ExactLengthsWorkAndOneShortIsRefusedUntouched) {
+  cbmpc_settings s = testSettings();
+  s.horizon_steps = 7;  // not the default, so a hard-coded 20 inside would show
+  Handle c = create(s);
+  const std::size_t n = 7;
+  // Two points well clear of the footprint: the face array is N x 2.
+  const std::vector<double> points = {2.0, 0.0, 0.0, -2.0};
+  const cbmpc_step_input in = stepInput(kPush, nullptr, points);
+  ASSERT_EQ(cbmpc_step(c.get(), &in), CBMPC_OK) << cbmpc_last_error(c.get());
+  const cbmpc_step_info i = info(c.get());
+  EXPECT_EQ(i.horizon_steps, 7);
+  EXPECT_EQ(i.n_points, 2u);
+
+  struct Getter {
+    const char* name;
+    std::size_t length;
+    cbmpc_status (*call)(const cbmpc_controller*, double*, std::size_t);
+  };
+  const Getter getters[] = {
+      {"plan", 3 * n, &cbmpc_get_plan},
+      {"predicted_states", 3 * (n + 1), &cbmpc_get_predicted_states},
+      {"reference", 3 * (n + 1), &cbmpc_get_reference},
+      {"slack", n, &cbmpc_get_slack},
+  };
+  for (const Getter& g : getters) {
+    SCOPED_TRACE(g.name);
+    std::vector<double> out(g.length + 1, -7.0);
+    EXPECT_EQ(g.call(c.get(), out.data(), g.length - 1), CBMPC_ERROR_BUFFER_TOO_SMALL);
+    for (double v : out) EXPECT_EQ(v, -7.0) << "a refused call wrote into the buffer";
+    EXPECT_EQ(g.call(c.get(), out.data(), g.length), CBMPC_OK);
+    for (std::size_t k = 0; k < g.length; ++k) EXPECT_TRUE(std::isfinite(out[k])) << k;
+    EXPECT_EQ(out[g.length], -7.0) << "wrote past the documented length";
+    EXPECT_EQ(g.call(c.get(), out.data(), g.length + 1), CBMPC_OK) << "longer is fine";
+  }
+  std::vector<int> faces(2 * n + 1, -7);
+  EXPECT_EQ(cbmpc_get_active_faces(c.get(), faces.data(), 2 * n - 1),
+            CBMPC_ERROR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(faces[0], -7);
+  EXPECT_EQ(cbmpc_get_active_faces(c.get(), faces.data(), 2 * n), CBMPC_OK);
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(faces[2 * k], 0) << "point (2, 0) is beyond the front face at step " << k;
+    EXPECT_EQ(faces[2 * k + 1], 3) << "point (0, -2) is beyond the right face at step " << k;
+  }
+  EXPECT_EQ(faces[2 * n], -7);
+}
+
+// ---- (e) invalid step input brakes ------------------------------------------------------------
+
+struct BadInput {
+  const char* what;
+  void (*spoil)(double wrench[3], double velocity[3], std::vector<double>& points);
+};
+
+void expectBraking(const cbmpc_controller* c, const std::vector<double>& before) {
+  const cbmpc_step_info i = info(c);
+  EXPECT_EQ(i.outcome, CBMPC_OUTCOME_FALLBACK);
+  EXPECT_EQ(i.fallback_reason, CBMPC_FALLBACK_INVALID_INPUT);
+  double command[3];
+  ASSERT_EQ(cbmpc_get_command(c, command), CBMPC_OK);
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_TRUE(std::isfinite(command[d])) << d;
+    EXPECT_EQ(command[d], i.command[d]) << d;
+    // Slowing down: never faster than the last command, never reversed.
+    EXPECT_LE(std::abs(command[d]), std::abs(before[d])) << "channel " << d;
+    EXPECT_GE(command[d] * before[d], 0.0) << "channel " << d << " reversed";
+  }
+  EXPECT_LT(command[0], before[0]) << "forward speed must visibly drop";
+  // The plan getter returns the braking profile over the horizon, starting at the command.
+  const std::vector<double> u = plan(c, i.horizon_steps);
+  EXPECT_EQ(u[0], command[0]);
+  for (int k = 0; k < i.horizon_steps; ++k) {
+    EXPECT_TRUE(std::isfinite(u[3 * k])) << k;
+    EXPECT_LE(std::abs(u[3 * k]), std::abs(before[0])) << "braking plan speeds up at step " << k;
+  }
+}
+
+TEST(CapiInvalidInput, NonFiniteNumbersReturnInvalidInputAndBrake) {
+  const BadInput cases[] = {
+      {"NaN wrench", [](double w[3], double*, std::vector<double>&) { w[0] = kNaN; }},
+      {"-Inf torque", [](double w[3], double*, std::vector<double>&) { w[2] = -kInf; }},
+      {"NaN velocity", [](double*, double v[3], std::vector<double>&) { v[1] = kNaN; }},
+      {"Inf point", [](double*, double*, std::vector<double>& p) { p[2] = kInf; }},
+      {"NaN point y", [](double*, double*, std::vector<double>& p) { p[5] = kNaN; }},
+  };
+  for (const BadInput& bad : cases) {
+    SCOPED_TRACE(bad.what);
+    Handle c = create();
+    const std::vector<double> before = driveForward(c.get(), 5);
+    ASSERT_GT(before[0], 0.05) << "drive forward first, so that braking is visible";
+    double wrench[3] = {kPush, 0.0, 0.0};
+    double velocity[3] = {before[0], before[1], before[2]};
+    std::vector<double> points = {3.0, 0.0, 3.0, 1.0, 3.0, -1.0};
+    bad.spoil(wrench, velocity, points);
+    cbmpc_step_input in = stepInput(kPush, velocity, points);
+    std::memcpy(in.wrench, wrench, sizeof in.wrench);
+    EXPECT_EQ(cbmpc_step(c.get(), &in), CBMPC_ERROR_INVALID_INPUT);
+    EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+    expectBraking(c.get(), before);
+  }
+}
+
+TEST(CapiInvalidInput, TooManyPointsReturnsItsCodeAndBrakes) {
+  Handle c = create();
+  const std::vector<double> before = driveForward(c.get(), 5);
+  ASSERT_GT(before[0], 0.05);
+  std::vector<double> points;
+  for (int i = 0; i < 21; ++i) {  // max_obstacles + 1, all far away and finite
+    points.push_back(5.0);
+    points.push_back(0.1 * i);
+  }
+  const cbmpc_step_input in = stepInput(kPush, before.data(), points);
+  EXPECT_EQ(cbmpc_step(c.get(), &in), CBMPC_ERROR_TOO_MANY_POINTS);
+  EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+  expectBraking(c.get(), before);
+}
+
+TEST(CapiInvalidInput, BrakingNeverAddsSpeedEvenRightAfterAHardPush) {
+  // A hard push makes the plan accelerate fast; a sensor dropout right then must still not
+  // command more speed than the last command (cbmpc.h: "slow down and stop").
+  Handle c = create();
+  double velocity[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < 3; ++k) {
+    const cbmpc_step_input in = stepInput(4.0 * kPush, velocity);
+    ASSERT_EQ(cbmpc_step(c.get(), &in), CBMPC_OK) << cbmpc_last_error(c.get());
+    ASSERT_EQ(cbmpc_get_command(c.get(), velocity), CBMPC_OK);
+  }
+  const std::vector<double> before(velocity, velocity + 3);
+  ASSERT_GT(before[0], 0.05);
+  double nan_wrench_velocity[3] = {before[0], before[1], before[2]};
+  cbmpc_step_input in = stepInput(kNaN, nan_wrench_velocity);
+  EXPECT_EQ(cbmpc_step(c.get(), &in), CBMPC_ERROR_INVALID_INPUT);
+  expectBraking(c.get(), before);
+}
+
+TEST(CapiInvalidInput, RepeatedInvalidStepsComeToAStop) {
+  Handle c = create();
+  std::vector<double> previous = driveForward(c.get(), 8);
+  ASSERT_GT(previous[0], 0.1);
+  for (int k = 0; k < 30; ++k) {
+    const cbmpc_step_input in = stepInput(kNaN, previous.data());
+    ASSERT_EQ(cbmpc_step(c.get(), &in), CBMPC_ERROR_INVALID_INPUT);
+    double command[3];
+    ASSERT_EQ(cbmpc_get_command(c.get(), command), CBMPC_OK);
+    EXPECT_LE(std::abs(command[0]), std::abs(previous[0]) + 1e-15) << "step " << k;
+    previous.assign(command, command + 3);
+  }
+  EXPECT_EQ(previous[0], 0.0) << "3 s of braking at 1 m/s^2 stop the walker";
+}
+
+// ---- (f) last_error ---------------------------------------------------------------------------
+
+TEST(CapiLastError, EmptyAfterASuccessfulCall) {
+  Handle c = create();
+  EXPECT_STREQ(cbmpc_last_error(c.get()), "") << "a fresh handle has no error";
+  const cbmpc_step_input bad = stepInput(kNaN);
+  const cbmpc_step_input good = stepInput(kPush);
+  ASSERT_EQ(cbmpc_step(c.get(), &bad), CBMPC_ERROR_INVALID_INPUT);
+  ASSERT_STRNE(cbmpc_last_error(c.get()), "");
+  ASSERT_EQ(cbmpc_step(c.get(), &good), CBMPC_OK);
+  EXPECT_STREQ(cbmpc_last_error(c.get()), "") << "after a successful step";
+
+  ASSERT_EQ(cbmpc_step(c.get(), &bad), CBMPC_ERROR_INVALID_INPUT);
+  ASSERT_EQ(cbmpc_reset(c.get()), CBMPC_OK);
+  EXPECT_STREQ(cbmpc_last_error(c.get()), "") << "after a successful reset";
+
+  std::vector<double> reference(3 * 21, 0.0);
+  cbmpc_problem problem{};
+  ASSERT_EQ(cbmpc_solve_problem(c.get(), &problem), CBMPC_ERROR_NULL_ARGUMENT);
+  ASSERT_STRNE(cbmpc_last_error(c.get()), "");
+  problem.reference = reference.data();
+  ASSERT_EQ(cbmpc_solve_problem(c.get(), &problem), CBMPC_OK) << cbmpc_last_error(c.get());
+  EXPECT_STREQ(cbmpc_last_error(c.get()), "") << "after a successful solve";
+}
+
+// ---- (g) solve_problem leaves the history alone -----------------------------------------------
+
+// x_ref_k = (0.05 k, 0.01 k, 0.02 k): a gentle forward-left arc, row 0 = 0.
+std::vector<double> arcReference(int n) {
+  std::vector<double> r(3 * static_cast<std::size_t>(n + 1));
+  for (int k = 0; k <= n; ++k) {
+    r[3 * k] = 0.05 * k;
+    r[3 * k + 1] = 0.01 * k;
+    r[3 * k + 2] = 0.02 * k;
+  }
+  return r;
+}
+
+cbmpc_problem arcProblem(const std::vector<double>& reference,
+                         const std::vector<double>& points) {
+  cbmpc_problem p{};
+  p.reference = reference.data();
+  // A history unlike "at rest", so that leaking it into the handle would show.
+  p.previous_input[0] = 0.4;
+  p.previous_input[2] = 0.1;
+  p.previous_input2[0] = 0.35;
+  p.previous_input2[2] = 0.05;
+  p.warm_start = nullptr;
+  p.points = points.data();
+  p.n_points = points.size() / 2;
+  return p;
+}
+
+TEST(CapiSolveProblem, ReturnsAFullPlanForTheGivenReference) {
+  Handle c = create();
+  const int n = 20;
+  const std::vector<double> reference = arcReference(n);
+  const std::vector<double> points = {1.5, 0.0};
+  const cbmpc_problem p = arcProblem(reference, points);
+  ASSERT_EQ(cbmpc_solve_problem(c.get(), &p), CBMPC_OK) << cbmpc_last_error(c.get());
+  const cbmpc_step_info i = info(c.get());
+  EXPECT_NE(i.outcome, CBMPC_OUTCOME_FALLBACK) << cbmpc_fallback_reason_string(i.fallback_reason);
+  EXPECT_EQ(i.horizon_steps, n);
+  EXPECT_EQ(i.n_points, 1u);
+  std::vector<double> u(3 * n + 1, -7.0);
+  EXPECT_EQ(cbmpc_get_plan(c.get(), u.data(), 3 * n - 1), CBMPC_ERROR_BUFFER_TOO_SMALL);
+  ASSERT_EQ(cbmpc_get_plan(c.get(), u.data(), 3 * n), CBMPC_OK);
+  EXPECT_EQ(u[3 * n], -7.0);
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(u[d], i.command[d]);
+  EXPECT_GT(u[0], 0.0) << "the reference moves forward";
+  // The reference getter returns exactly the reference that was passed in.
+  std::vector<double> back(reference.size(), kNaN);
+  ASSERT_EQ(cbmpc_get_reference(c.get(), back.data(), back.size()), CBMPC_OK);
+  for (std::size_t k = 0; k < reference.size(); ++k) EXPECT_EQ(back[k], reference[k]) << k;
+}
+
+TEST(CapiSolveProblem, LeavesAFreshHandlesHistoryAtRest) {
+  Handle solved = create();
+  Handle fresh = create();
+  const std::vector<double> reference = arcReference(20);
+  const std::vector<double> points = {1.5, 0.0};
+  const cbmpc_problem p = arcProblem(reference, points);
+  ASSERT_EQ(cbmpc_solve_problem(solved.get(), &p), CBMPC_OK) << cbmpc_last_error(solved.get());
+
+  const std::vector<double> wall = {1.0, -0.3, 1.0, 0.0, 1.0, 0.3};
+  const cbmpc_step_input in = stepInput(kPush, nullptr, wall);
+  ASSERT_EQ(cbmpc_step(solved.get(), &in), CBMPC_OK) << cbmpc_last_error(solved.get());
+  ASSERT_EQ(cbmpc_step(fresh.get(), &in), CBMPC_OK) << cbmpc_last_error(fresh.get());
+  const cbmpc_step_info a = info(solved.get());
+  const cbmpc_step_info b = info(fresh.get());
+  EXPECT_EQ(a.outcome, b.outcome);
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_NEAR(a.command[d], b.command[d], 1e-12) << "channel " << d;
+  }
+  const std::vector<double> ua = plan(solved.get(), 20);
+  const std::vector<double> ub = plan(fresh.get(), 20);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < ua.size(); ++k) worst = std::max(worst, std::abs(ua[k] - ub[k]));
+  EXPECT_LE(worst, 1e-12) << "largest plan difference from a fresh handle's";
+}
+
+TEST(CapiSolveProblem, LeavesARunningHandlesHistoryAlone) {
+  Handle solved = create();
+  Handle plain = create();
+  driveForward(solved.get(), 4);
+  const std::vector<double> last = driveForward(plain.get(), 4);
+  const std::vector<double> reference = arcReference(20);
+  const std::vector<double> no_points;
+  const cbmpc_problem p = arcProblem(reference, no_points);
+  ASSERT_EQ(cbmpc_solve_problem(solved.get(), &p), CBMPC_OK) << cbmpc_last_error(solved.get());
+  const cbmpc_step_input in = stepInput(kPush, last.data());
+  ASSERT_EQ(cbmpc_step(solved.get(), &in), CBMPC_OK);
+  ASSERT_EQ(cbmpc_step(plain.get(), &in), CBMPC_OK);
+  const cbmpc_step_info a = info(solved.get());
+  const cbmpc_step_info b = info(plain.get());
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_NEAR(a.command[d], b.command[d], 1e-12) << "channel " << d;
+  }
+}
+
+TEST(CapiSolveProblem, TooManyPointsAndNonFiniteWarmStartAreRefused) {
+  Handle c = create();
+  const std::vector<double> reference = arcReference(20);
+  std::vector<double> points(2 * 21, 5.0);
+  cbmpc_problem p = arcProblem(reference, points);
+  EXPECT_EQ(cbmpc_solve_problem(c.get(), &p), CBMPC_ERROR_TOO_MANY_POINTS);
+  EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+  std::vector<double> warm(3 * 20, 0.0);
+  warm[7] = kNaN;
+  p.n_points = 0;
+  p.warm_start = warm.data();
+  EXPECT_EQ(cbmpc_solve_problem(c.get(), &p), CBMPC_ERROR_INVALID_INPUT);
+  EXPECT_STRNE(cbmpc_last_error(c.get()), "");
+}
+
+// ---- allocation: "every allocation happens in cbmpc_create()" ------------------------------
+
+// Operator-new calls made by `body`.
+template <typename F>
+long allocationsOf(F&& body) {
+  g_allocations.store(0);
+  g_count_allocations.store(true);
+  body();
+  g_count_allocations.store(false);
+  return g_allocations.load();
+}
+
+TEST(CapiAllocation, StepsGettersAndResetAllocateNothingAfterCreate) {
+  cbmpc_settings s = testSettings();
+  Handle c = create(s);
+  const std::vector<double> wall = {1.0, -0.3, 1.0, 0.0, 1.0, 0.3};
+  std::vector<double> u(60), states(63), slack(20);
+  std::vector<int> faces(60);
+  cbmpc_step_info i;
+  double velocity[3] = {0.0, 0.0, 0.0};
+  auto loop = [&](int steps) {
+    for (int k = 0; k < steps; ++k) {
+      const cbmpc_step_input in = stepInput(kPush, velocity, wall);
+      cbmpc_step(c.get(), &in);
+      cbmpc_get_command(c.get(), velocity);
+    }
+  };
+  EXPECT_EQ(allocationsOf([&] { loop(1); }), 0) << "first step";
+  EXPECT_EQ(allocationsOf([&] { loop(10); }), 0) << "10 steady steps";
+  EXPECT_EQ(allocationsOf([&] {
+              cbmpc_get_step_info(c.get(), &i);
+              cbmpc_get_plan(c.get(), u.data(), u.size());
+              cbmpc_get_predicted_states(c.get(), states.data(), states.size());
+              cbmpc_get_reference(c.get(), states.data(), states.size());
+              cbmpc_get_slack(c.get(), slack.data(), slack.size());
+              cbmpc_get_active_faces(c.get(), faces.data(), faces.size());
+            }),
+            0)
+      << "getters";
+  EXPECT_EQ(allocationsOf([&] {
+              cbmpc_reset(c.get());
+              velocity[0] = velocity[1] = velocity[2] = 0.0;
+              loop(1);
+            }),
+            0)
+      << "reset and the step after it";
+  EXPECT_EQ(allocationsOf([&] {
+              const cbmpc_step_input bad = stepInput(kNaN, velocity, wall);
+              cbmpc_step(c.get(), &bad);
+            }),
+            0)
+      << "an invalid-input step (braking must not depend on the heap)";
+}
+
+// ---- (h) reset --------------------------------------------------------------------------------
+
+TEST(CapiReset, ReturnsToRest) {
+  Handle used = create();
+  Handle fresh = create();
+  const std::vector<double> moving = driveForward(used.get(), 6);
+  ASSERT_GT(moving[0], 0.1);
+  ASSERT_EQ(cbmpc_reset(used.get()), CBMPC_OK);
+  expectNoResult(used.get());
+  EXPECT_STREQ(cbmpc_last_error(used.get()), "");
+
+  const cbmpc_step_input in = stepInput(kPush);
+  ASSERT_EQ(cbmpc_step(used.get(), &in), CBMPC_OK);
+  ASSERT_EQ(cbmpc_step(fresh.get(), &in), CBMPC_OK);
+  const cbmpc_step_info a = info(used.get());
+  const cbmpc_step_info b = info(fresh.get());
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(a.command[d], b.command[d], 1e-12) << d;
+  EXPECT_LT(a.command[0], 0.5 * moving[0]) << "a reset walker starts from rest, not at speed";
+
+  // Braking after a reset starts from rest too: nothing left to brake.
+  ASSERT_EQ(cbmpc_reset(used.get()), CBMPC_OK);
+  const cbmpc_step_input bad = stepInput(kNaN);
+  ASSERT_EQ(cbmpc_step(used.get(), &bad), CBMPC_ERROR_INVALID_INPUT);
+  const cbmpc_step_info braked = info(used.get());
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(braked.command[d], 0.0) << d;
+}
+
+// ---- (i) a point inside the footprint ---------------------------------------------------------
+
+TEST(CapiIntrusion, PointInsideIsCountedAndNotDrivenDeeper) {
+  Handle c = create();
+  const std::vector<double> inside = {0.40, 0.0};  // 5 cm inside the front face (a = 0.45)
+  const cbmpc_step_input push = stepInput(kPush, nullptr, inside);
+  ASSERT_EQ(cbmpc_step(c.get(), &push), CBMPC_OK) << cbmpc_last_error(c.get());
+  const cbmpc_step_info i = info(c.get());
+  EXPECT_NE(i.outcome, CBMPC_OUTCOME_FALLBACK) << cbmpc_fallback_reason_string(i.fallback_reason);
+  EXPECT_EQ(i.intrusions, 1);
+  EXPECT_NEAR(i.min_clearance, -0.05, 1e-12) << "minus the penetration depth";
+  EXPECT_LE(i.command[0], 1e-6) << "pushing forward must not drive the front face onto it";
+  // Nowhere along the plan is the point deeper than it started.
+  EXPECT_GE(i.min_predicted_barrier, -0.05 - 1e-6);
+}
+
+TEST(CapiIntrusion, MovingAwayFromAPointInsideIsAllowed) {
+  Handle c = create();
+  const std::vector<double> inside = {0.40, 0.0};
+  const cbmpc_step_input pull = stepInput(-kPush, nullptr, inside);
+  ASSERT_EQ(cbmpc_step(c.get(), &pull), CBMPC_OK) << cbmpc_last_error(c.get());
+  const cbmpc_step_info i = info(c.get());
+  EXPECT_NE(i.outcome, CBMPC_OUTCOME_FALLBACK) << cbmpc_fallback_reason_string(i.fallback_reason);
+  EXPECT_EQ(i.intrusions, 1);
+  EXPECT_LT(i.command[0], -1e-3) << "backing away from the point is an escape, not a freeze";
+}
+
+}  // namespace

@@ -1,0 +1,284 @@
+// The controller's contracts: it follows a free push, re-checks whatever the solver returns,
+// brakes within the limits on every kind of failure, rejects bad input with a reason, and lets
+// a point that is already inside the footprint only move outward.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "iwander_cbmpc/core/admittance_reference.h"
+#include "iwander_cbmpc/core/braking.h"
+#include "iwander_cbmpc/core/cbmpc_controller.h"
+
+namespace {
+
+using namespace iwander_cbmpc;
+
+// A solver whose answer the test scripts: failure, non-finite numbers, or a confident lie.
+class ScriptedSolver final : public OcpSolver {
+ public:
+  enum class Mode { kFail, kNaN, kLie, kTimeLimit };
+  explicit ScriptedSolver(Mode mode) : mode_(mode) {}
+  void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
+    (void)data;
+    sol.inputs.assign(warm.size(), Input::Zero());
+    sol.slack.assign(warm.size(), 0.0);
+    sol.status = SolveStatus::kConverged;
+    switch (mode_) {
+      case Mode::kFail:
+        sol.status = SolveStatus::kNumericalFailure;
+        sol.message = "scripted failure";
+        break;
+      case Mode::kTimeLimit:
+        sol.status = SolveStatus::kTimeLimit;
+        sol.message = "scripted time out";
+        break;
+      case Mode::kNaN:
+        sol.inputs[0].x() = std::numeric_limits<double>::quiet_NaN();
+        break;
+      case Mode::kLie:
+        // Full speed ahead, claimed converged: drives through any point in front.
+        for (auto& u : sol.inputs) u = Input(1.0, 0.0, 0.0);
+        break;
+    }
+  }
+
+ private:
+  Mode mode_;
+};
+
+StepInput forwardPush(double force) {
+  StepInput in;
+  in.wrench = Wrench(force, 0.0, 0.0);
+  return in;
+}
+
+// Drives the controller forward at speed for a few steps, feeding back its command.
+void driveForward(CbmpcController& c, int steps) {
+  StepInput in = forwardPush(30.0);
+  for (int k = 0; k < steps; ++k) {
+    in.velocity = c.previousCommand();
+    c.step(in);
+  }
+}
+
+TEST(CbmpcController, FollowsFreePushAndReportsTheStep) {
+  const CbmpcSettings settings;
+  CbmpcController c(settings);
+  const StepResult& r = c.step(forwardPush(20.0));
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved);
+  EXPECT_EQ(r.reason, FallbackReason::kNone);
+  EXPECT_GT(r.command.x(), 0.0);
+  EXPECT_NEAR(r.command.y(), 0.0, 1e-9);
+  EXPECT_NEAR(r.command.z(), 0.0, 1e-9);
+  ASSERT_EQ(r.plan.size(), 20u);
+  ASSERT_EQ(r.predicted.size(), 21u);
+  ASSERT_EQ(r.reference.size(), 21u);
+  StateTrajectory expected;
+  admittanceReference(settings.admittance, Wrench(20.0, 0.0, 0.0), Input::Zero(), 0.1, 20,
+                      expected);
+  for (int k = 0; k <= 20; ++k) EXPECT_NEAR((r.reference[k] - expected[k]).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(std::isinf(r.min_clearance));  // no points
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_GT(r.iterations, 0);
+}
+
+TEST(CbmpcController, StopsShortOfAWallAhead) {
+  CbmpcController c{CbmpcSettings()};
+  StepInput in = forwardPush(30.0);
+  for (double y = -1.0; y <= 1.0; y += 0.1) in.obstacles.emplace_back(0.50, y);  // 5 cm ahead
+  in.obstacles.resize(20);
+  const StepResult& r = c.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved);
+  // gamma h_0 = 0.05 m/s bounds the approach speed at k = 0.
+  EXPECT_LE(r.command.x(), 0.05 + 1e-6);
+  EXPECT_NEAR(r.min_clearance, 0.05, 1e-12);
+  for (int face : r.active_faces) EXPECT_GE(face, 0);
+  EXPECT_LE(r.max_violation, 1e-6);
+}
+
+// The real solver until the test flips `fail`; then a numerical failure on every call.
+class SwitchableSolver final : public OcpSolver {
+ public:
+  SwitchableSolver(const CbmpcSettings& s, const bool* fail)
+      : real_(makeSlsqpSolver(OcpModel(s.ocp, s.footprint), s.solver, s.ocp.max_obstacles)),
+        fail_(fail) {}
+  void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
+    if (!*fail_) return real_->solve(data, warm, sol);
+    failing_.solve(data, warm, sol);
+  }
+
+ private:
+  std::unique_ptr<OcpSolver> real_;
+  ScriptedSolver failing_{ScriptedSolver::Mode::kFail};
+  const bool* fail_;
+};
+
+TEST(CbmpcController, SolverFailureBrakesWithinLimits) {
+  const CbmpcSettings settings;
+  bool fail = false;
+  CbmpcController c(settings, std::make_unique<SwitchableSolver>(settings, &fail));
+  driveForward(c, 15);
+  Input u1 = c.previousCommand();
+  ASSERT_GT(u1.x(), 0.3);
+  Input u2 = u1;  // one more healthy step gives the true u_{-2}
+  StepInput in = forwardPush(30.0);
+  in.velocity = u1;
+  u2 = u1;
+  u1 = c.step(in).command;
+
+  fail = true;
+  const StepResult& first = c.step(in);
+  EXPECT_EQ(first.outcome, StepOutcome::kFallback);
+  EXPECT_EQ(first.reason, FallbackReason::kSolverFailure);
+  EXPECT_NE(first.message.find("scripted failure"), std::string::npos);
+  EXPECT_EQ(first.command, brakingCommand(settings.braking, u1, u2, 0.1));
+
+  // Keep failing: the walker comes to rest within the deceleration and jerk limits (the jerk
+  // limit applies from the moment braking starts: a positive acceleration is cut at once).
+  double prev_accel = std::min((u1.x() - u2.x()) / 0.1, 0.0);
+  Input u = first.command;
+  int steps = 1;
+  for (;; ++steps) {
+    const double accel = (u.x() - u1.x()) / 0.1;
+    EXPECT_LE(std::abs(accel), settings.braking.deceleration.x() + 1e-9) << "step " << steps;
+    EXPECT_LE(std::abs(accel - prev_accel) / 0.1, settings.braking.jerk.x() + 1e-9)
+        << "step " << steps;
+    EXPECT_LE(u.x(), u1.x() + 1e-12) << "braking never speeds up";
+    EXPECT_GE(u.x(), 0.0) << "braking never reverses";
+    if (u.norm() == 0.0 || steps >= 100) break;
+    prev_accel = accel;
+    u2 = u1;
+    u1 = u;
+    in.velocity = u;
+    u = c.step(in).command;
+    EXPECT_EQ(c.lastResult().outcome, StepOutcome::kFallback);
+  }
+  EXPECT_EQ(u.norm(), 0.0);
+  EXPECT_LT(steps, 30);  // ~0.6 m/s at 1 m/s^2 with a 4 m/s^3 ramp: about 1 s
+
+  // The solver recovers: the controller follows the push again.
+  fail = false;
+  in.velocity = u;
+  EXPECT_EQ(c.step(in).outcome, StepOutcome::kSolved);
+  EXPECT_GT(c.lastResult().command.x(), 0.0);
+}
+
+TEST(CbmpcController, TimeLimitBrakes) {
+  CbmpcController c(CbmpcSettings(),
+                    std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kTimeLimit));
+  const StepResult& r = c.step(forwardPush(20.0));
+  EXPECT_EQ(r.outcome, StepOutcome::kFallback);
+  EXPECT_EQ(r.reason, FallbackReason::kTimeLimit);
+  EXPECT_EQ(r.command, Input::Zero());  // from rest, braking stays at rest
+}
+
+TEST(CbmpcController, NonFiniteSolverOutputBrakes) {
+  CbmpcController c(CbmpcSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kNaN));
+  const StepResult& r = c.step(forwardPush(20.0));
+  EXPECT_EQ(r.outcome, StepOutcome::kFallback);
+  EXPECT_EQ(r.reason, FallbackReason::kNonFinite);
+  EXPECT_TRUE(r.command.allFinite());
+}
+
+TEST(CbmpcController, ReChecksAConfidentSolver) {
+  CbmpcController c(CbmpcSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kLie));
+  StepInput in = forwardPush(20.0);
+  const StepResult& free = c.step(in);
+  EXPECT_EQ(free.outcome, StepOutcome::kSolved);  // the lie is harmless without points
+  in.obstacles.emplace_back(0.6, 0.0);
+  const StepResult& r = c.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kFallback);
+  EXPECT_EQ(r.reason, FallbackReason::kRecheckFailed);
+  EXPECT_LT(r.command.x(), 1.0);
+}
+
+TEST(CbmpcController, RejectsBadInputWithAReason) {
+  const CbmpcSettings settings;
+  CbmpcController c(settings);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  StepInput bad_wrench = forwardPush(nan);
+  EXPECT_EQ(c.step(bad_wrench).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("wrench"), std::string::npos);
+
+  StepInput bad_velocity = forwardPush(10.0);
+  bad_velocity.velocity.z() = inf;
+  EXPECT_EQ(c.step(bad_velocity).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("velocity"), std::string::npos);
+
+  StepInput bad_point = forwardPush(10.0);
+  bad_point.obstacles.emplace_back(1.0, inf);
+  EXPECT_EQ(c.step(bad_point).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("point 0"), std::string::npos);
+
+  StepInput too_many = forwardPush(10.0);
+  too_many.obstacles.assign(settings.ocp.max_obstacles + 1, Point2(3.0, 3.0));
+  EXPECT_EQ(c.step(too_many).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("max_obstacles"), std::string::npos);
+  EXPECT_EQ(c.lastResult().outcome, StepOutcome::kFallback);
+  EXPECT_TRUE(c.lastResult().command.allFinite());
+}
+
+TEST(CbmpcController, InvalidSettingsThrow) {
+  CbmpcSettings s;
+  s.ocp.cbf_rate = -1.0;
+  EXPECT_THROW(CbmpcController{s}, std::invalid_argument);
+  s = CbmpcSettings();
+  s.ocp.step_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(CbmpcController{s}, std::invalid_argument);
+}
+
+TEST(CbmpcController, PointInsideMayOnlyMoveOutward) {
+  CbmpcController c{CbmpcSettings()};
+  StepInput in = forwardPush(30.0);
+  in.obstacles.emplace_back(0.40, 0.0);  // 5 cm inside the front face
+  const StepResult& forward = c.step(in);
+  EXPECT_EQ(forward.intrusions, 1);
+  EXPECT_NEAR(forward.min_clearance, -0.05, 1e-12);
+  EXPECT_NE(forward.outcome, StepOutcome::kFallback);
+  EXPECT_LE(forward.command.x(), 1e-6) << "must not drive deeper into the point";
+
+  c.reset();
+  in.wrench = Wrench(-30.0, 0.0, 0.0);
+  const StepResult& backward = c.step(in);
+  EXPECT_EQ(backward.intrusions, 1);
+  EXPECT_NE(backward.outcome, StepOutcome::kFallback);
+  EXPECT_LT(backward.command.x(), -1e-3) << "moving away from the point is allowed";
+}
+
+TEST(CbmpcController, CheapSlackIsUsedAndReported) {
+  // With a slack far cheaper than the tracking error, the penalised optimum relaxes a row: the
+  // multiplier certificate must notice and the outcome must say so.
+  CbmpcSettings s;
+  s.ocp.slack_weight_linear = 0.01;
+  s.ocp.slack_weight_quadratic = 1.0;
+  CbmpcController c(s);
+  StepInput in = forwardPush(40.0);
+  for (double y = -0.6; y <= 0.6; y += 0.1) in.obstacles.emplace_back(0.55, y);
+  const StepResult& r = c.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kSolvedWithSlack);
+  EXPECT_GT(r.max_slack, 1e-6);
+  EXPECT_GT(r.max_multiplier_sum, s.ocp.slack_weight_linear);
+  EXPECT_LE(r.max_violation, 1e-6);  // every row holds with its slack
+  // The relaxed rows let the plan come closer to the wall than the hard problem allows.
+  CbmpcController hard{CbmpcSettings()};
+  EXPECT_LT(r.min_predicted_barrier, hard.step(in).min_predicted_barrier - 1e-3);
+}
+
+TEST(CbmpcController, DefaultSlackStaysZeroAgainstAWall) {
+  CbmpcController c{CbmpcSettings()};
+  StepInput in = forwardPush(40.0);
+  for (double y = -0.6; y <= 0.6; y += 0.1) in.obstacles.emplace_back(0.55, y);
+  const StepResult& r = c.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved);
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_GT(r.max_multiplier_sum, 0.0);  // a row binds ...
+  EXPECT_LT(r.max_multiplier_sum, 1e4);  // ... and rho_1 certifies s = 0
+}
+
+}  // namespace

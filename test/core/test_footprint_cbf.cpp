@@ -1,0 +1,366 @@
+// Hand-computed geometry of the footprint CBF (paper Sec. III-D with the corrections of
+// paper/NOTES.md) and finite-difference checks of its derivatives.
+//
+// Default footprint: a = 0.45 m (half length, body x), b = 0.40 m (half width, body y).
+// Faces: 0 front (+x), 1 back (-x), 2 left (+y), 3 right (-y); h_j = n_j^T O - d_j.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <random>
+
+#include "finite_difference.h"
+#include "iwander_cbmpc/core/footprint_cbf.h"
+#include "iwander_cbmpc/core/kinematics.h"
+
+using iwander_cbmpc::FootprintCbf;
+using iwander_cbmpc::FootprintSettings;
+using iwander_cbmpc::Input;
+using iwander_cbmpc::kFaceCount;
+using iwander_cbmpc::Point2;
+using iwander_cbmpc::State;
+
+constexpr double kTol = 1e-12;
+// Central differences of smooth trigonometric functions of O(1) size: error ~ 1e-10.
+constexpr double kFdTol = 1e-7;
+const double kPi = std::acos(-1.0);
+
+static FootprintCbf defaultCbf() { return FootprintCbf(FootprintSettings{}); }
+
+// Dyadic half sizes, so that values such as 0.75 - 0.5 and 0.5 - 0.25 are exact and a tie
+// between two faces is a real tie, not a rounding accident.
+static FootprintCbf dyadicCbf() {
+  FootprintSettings f;
+  f.half_length = 0.5;
+  f.half_width = 0.25;
+  return FootprintCbf(f);
+}
+
+static Eigen::Vector4d toVector(const std::array<double, kFaceCount>& h) {
+  return Eigen::Vector4d(h[0], h[1], h[2], h[3]);
+}
+
+// Random poses, points and inputs over a range that covers every heading quadrant.
+struct RandomCase {
+  State x;
+  Point2 p;
+  Input u;
+};
+
+static std::vector<RandomCase> randomCases(unsigned seed, int count) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(-1.0, 1.0);
+  std::uniform_real_distribution<double> pt(-2.0, 2.0);
+  std::uniform_real_distribution<double> ang(-kPi, kPi);
+  std::vector<RandomCase> out;
+  for (int i = 0; i < count; ++i) {
+    RandomCase c;
+    c.x = State(pos(rng), pos(rng), ang(rng));
+    c.p = Point2(pt(rng), pt(rng));
+    c.u = Input(pos(rng), pos(rng), 1.5 * pos(rng));
+    out.push_back(c);
+  }
+  return out;
+}
+
+// ---- normals and offsets --------------------------------------------------------------------
+
+TEST(FootprintCbf, NormalsAndOffsetsFollowTheFaceOrder) {
+  EXPECT_VEC_NEAR(iwander_cbmpc::faceNormal(0), Eigen::Vector2d(1.0, 0.0), 0.0);
+  EXPECT_VEC_NEAR(iwander_cbmpc::faceNormal(1), Eigen::Vector2d(-1.0, 0.0), 0.0);
+  EXPECT_VEC_NEAR(iwander_cbmpc::faceNormal(2), Eigen::Vector2d(0.0, 1.0), 0.0);
+  EXPECT_VEC_NEAR(iwander_cbmpc::faceNormal(3), Eigen::Vector2d(0.0, -1.0), 0.0);
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_DOUBLE_EQ(cbf.halfLength(), 0.45);
+  EXPECT_DOUBLE_EQ(cbf.halfWidth(), 0.40);
+  EXPECT_DOUBLE_EQ(cbf.faceOffset(0), 0.45);
+  EXPECT_DOUBLE_EQ(cbf.faceOffset(1), 0.45);
+  EXPECT_DOUBLE_EQ(cbf.faceOffset(2), 0.40);
+  EXPECT_DOUBLE_EQ(cbf.faceOffset(3), 0.40);
+}
+
+// ---- bodyFramePoint -------------------------------------------------------------------------
+
+TEST(FootprintCbf, BodyFramePointAtTheStartPoseIsThePoint) {
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(State::Zero(), Point2(0.7, -0.3)),
+                  Point2(0.7, -0.3), 0.0);
+}
+
+TEST(FootprintCbf, BodyFramePointOfATranslatedPose) {
+  // Robot at (1, 2), heading 0: the point (1.5, 1) is 0.5 ahead and 1 to the right.
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(State(1.0, 2.0, 0.0), Point2(1.5, 1.0)),
+                  Point2(0.5, -1.0), kTol);
+}
+
+TEST(FootprintCbf, BodyFramePointOfARotatedPose) {
+  // Facing start-frame +y: a point on start-frame +x is on the robot's right (body -y), a
+  // point on start-frame +y is straight ahead.
+  const State facing_left(0.0, 0.0, kPi / 2.0);
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(facing_left, Point2(1.0, 0.0)), Point2(0.0, -1.0),
+                  kTol);
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(facing_left, Point2(0.0, 2.0)), Point2(2.0, 0.0),
+                  kTol);
+  // Heading pi/4: (1, 1) lies on the body x axis at distance sqrt(2).
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(State(0.0, 0.0, kPi / 4.0), Point2(1.0, 1.0)),
+                  Point2(std::sqrt(2.0), 0.0), kTol);
+  // Heading pi: everything is mirrored.
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(State(0.0, 0.0, kPi), Point2(0.3, -0.6)),
+                  Point2(-0.3, 0.6), kTol);
+}
+
+TEST(FootprintCbf, BodyFramePointOfARotatedAndTranslatedPose) {
+  // Robot at (1, 1) facing +y; the point (1, 3) is 2 m straight ahead, (0, 1) 1 m to its left.
+  const State x(1.0, 1.0, kPi / 2.0);
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(x, Point2(1.0, 3.0)), Point2(2.0, 0.0), kTol);
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(x, Point2(0.0, 1.0)), Point2(0.0, 1.0), kTol);
+  // Robot at (-1, 0.5) facing -y (theta = -pi/2): the point (-2, 0.5) is on its right.
+  EXPECT_VEC_NEAR(FootprintCbf::bodyFramePoint(State(-1.0, 0.5, -kPi / 2.0), Point2(-2.0, 0.5)),
+                  Point2(0.0, -1.0), kTol);
+}
+
+// ---- faceValues, activeFace, barrier, clearance ----------------------------------------------
+
+TEST(FootprintCbf, FaceValuesByHand) {
+  // O = (0.7, -0.1): h = (0.7 - 0.45, -0.7 - 0.45, -0.1 - 0.40, 0.1 - 0.40).
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_VEC_NEAR(toVector(cbf.faceValues(Point2(0.7, -0.1))),
+                  Eigen::Vector4d(0.25, -1.15, -0.5, -0.3), kTol);
+  EXPECT_VEC_NEAR(toVector(cbf.faceValues(Point2(0.0, 0.0))),
+                  Eigen::Vector4d(-0.45, -0.45, -0.40, -0.40), kTol);
+}
+
+TEST(FootprintCbf, ActiveFaceInTheFourSideRegions) {
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_EQ(cbf.activeFace(Point2(0.8, 0.1)), 0);    // ahead
+  EXPECT_EQ(cbf.activeFace(Point2(-0.8, -0.2)), 1);  // behind
+  EXPECT_EQ(cbf.activeFace(Point2(0.1, 0.7)), 2);    // left
+  EXPECT_EQ(cbf.activeFace(Point2(-0.2, -0.9)), 3);  // right
+}
+
+TEST(FootprintCbf, ActiveFaceInTheFourDiagonalRegionsIsTheMostSeparatingFace) {
+  // Beyond a corner both adjacent faces are positive; the larger one separates best.
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_EQ(cbf.activeFace(Point2(0.6, 0.5)), 0);     // h0 = 0.15 > h2 = 0.10
+  EXPECT_EQ(cbf.activeFace(Point2(0.5, 0.7)), 2);     // h2 = 0.30 > h0 = 0.05
+  EXPECT_EQ(cbf.activeFace(Point2(-0.7, 0.5)), 1);    // h1 = 0.25 > h2 = 0.10
+  EXPECT_EQ(cbf.activeFace(Point2(-0.5, -0.9)), 3);   // h3 = 0.50 > h1 = 0.05
+  EXPECT_EQ(cbf.activeFace(Point2(0.6, -0.45)), 0);   // h0 = 0.15 > h3 = 0.05
+  EXPECT_EQ(cbf.activeFace(Point2(0.46, -0.9)), 3);   // h3 = 0.50 > h0 = 0.01
+}
+
+TEST(FootprintCbf, PointsBeyondACornerAreOutside) {
+  // The paper's "|O_x| > a AND |O_y| > b" would call only these corner points outside and the
+  // side points inside; with "at least one h_j > 0" every one of them is outside.
+  const FootprintCbf cbf = defaultCbf();
+  for (const Point2& o : {Point2(0.6, 0.5), Point2(-0.6, 0.5), Point2(-0.6, -0.5),
+                          Point2(0.6, -0.5), Point2(0.8, 0.0), Point2(0.0, -0.5)}) {
+    EXPECT_GT(cbf.barrier(o), 0.0) << "O = " << o.transpose();
+    EXPECT_GT(cbf.clearance(o), 0.0) << "O = " << o.transpose();
+  }
+}
+
+TEST(FootprintCbf, InsidePointActiveFaceIsTheNearestFace) {
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_EQ(cbf.activeFace(Point2(0.3, 0.1)), 0);    // 0.15 from the front, 0.30 from the left
+  EXPECT_EQ(cbf.activeFace(Point2(0.1, -0.35)), 3);  // 0.05 from the right
+}
+
+TEST(FootprintCbf, TiesGoToTheLowestFaceIndex) {
+  // Dyadic footprint a = 0.5, b = 0.25: on each corner's diagonal the two adjacent faces are
+  // exactly equal (0.25 each), and at the centre h = (-0.5, -0.5, -0.25, -0.25).
+  const FootprintCbf cbf = dyadicCbf();
+  EXPECT_EQ(cbf.activeFace(Point2(0.75, 0.5)), 0);    // h0 = h2
+  EXPECT_EQ(cbf.activeFace(Point2(-0.75, 0.5)), 1);   // h1 = h2
+  EXPECT_EQ(cbf.activeFace(Point2(-0.75, -0.5)), 1);  // h1 = h3
+  EXPECT_EQ(cbf.activeFace(Point2(0.75, -0.5)), 0);   // h0 = h3
+  EXPECT_EQ(cbf.activeFace(Point2(0.0, 0.0)), 2);     // h2 = h3
+  EXPECT_EQ(cbf.activeFace(Point2(0.0, 0.5)), 2);     // h2 = 0.25, the rest lower
+  EXPECT_EQ(cbf.activeFace(Point2(0.5, 0.0)), 0);     // on the front face, h0 = 0
+  // Exactly at the corner (a, b): h0 = h2 = 0 and h1, h3 < 0.
+  EXPECT_EQ(cbf.activeFace(Point2(0.5, 0.25)), 0);
+  EXPECT_EQ(cbf.activeFace(Point2(-0.5, -0.25)), 1);
+}
+
+TEST(FootprintCbf, BarrierAndClearanceInside) {
+  // Inside, both equal minus the depth to the nearest face.
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_NEAR(cbf.barrier(Point2(0.3, 0.1)), -0.15, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(0.3, 0.1)), -0.15, kTol);
+  EXPECT_NEAR(cbf.barrier(Point2(0.1, 0.35)), -0.05, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(0.1, 0.35)), -0.05, kTol);
+  EXPECT_NEAR(cbf.barrier(Point2(-0.2, -0.1)), -0.25, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(-0.2, -0.1)), -0.25, kTol);
+  EXPECT_NEAR(cbf.barrier(Point2(0.0, 0.0)), -0.40, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(0.0, 0.0)), -0.40, kTol);
+}
+
+TEST(FootprintCbf, BarrierAndClearanceOnTheBoundary) {
+  const FootprintCbf cbf = dyadicCbf();  // exact: the boundary is a = 0.5, b = 0.25
+  for (const Point2& o : {Point2(0.5, 0.1), Point2(-0.5, -0.2), Point2(0.3, 0.25),
+                          Point2(-0.1, -0.25), Point2(0.5, 0.25), Point2(-0.5, 0.25)}) {
+    EXPECT_EQ(cbf.barrier(o), 0.0) << "O = " << o.transpose();
+    EXPECT_EQ(cbf.clearance(o), 0.0) << "O = " << o.transpose();
+  }
+}
+
+TEST(FootprintCbf, BarrierAndClearanceBesideAFace) {
+  // In a side region the distance to the rectangle is the distance to that face.
+  const FootprintCbf cbf = defaultCbf();
+  EXPECT_NEAR(cbf.barrier(Point2(0.8, 0.1)), 0.35, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(0.8, 0.1)), 0.35, kTol);
+  EXPECT_NEAR(cbf.barrier(Point2(-0.2, 1.0)), 0.60, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(-0.2, 1.0)), 0.60, kTol);
+  EXPECT_NEAR(cbf.barrier(Point2(-1.45, 0.0)), 1.0, kTol);
+  EXPECT_NEAR(cbf.clearance(Point2(-1.45, 0.0)), 1.0, kTol);
+}
+
+TEST(FootprintCbf, ClearanceBeyondACornerIsTheDistanceToTheCorner) {
+  // (0.75, 0.8) is (0.3, 0.4) beyond the corner (0.45, 0.4): distance 0.5, barrier 0.4 (the
+  // barrier is the larger face value, a lower bound of the Euclidean distance).
+  const FootprintCbf cbf = defaultCbf();
+  for (const Point2& sign : {Point2(1, 1), Point2(-1, 1), Point2(-1, -1), Point2(1, -1)}) {
+    const Point2 o(0.75 * sign.x(), 0.8 * sign.y());
+    EXPECT_NEAR(cbf.clearance(o), 0.5, kTol) << "O = " << o.transpose();
+    EXPECT_NEAR(cbf.barrier(o), 0.4, kTol) << "O = " << o.transpose();
+  }
+  // (0.50, 1.6): (0.05, 1.2) beyond the corner.
+  EXPECT_NEAR(cbf.clearance(Point2(0.5, 1.6)), std::hypot(0.05, 1.2), kTol);
+}
+
+// ---- faceRate -------------------------------------------------------------------------------
+
+TEST(FootprintCbf, FaceRateOfPureTranslation) {
+  // A static point seen from a base moving with v drifts by -v in the body frame, wherever it
+  // is: driving forward at 0.5 closes on the front face at 0.5 m/s.
+  const Input u(0.5, -0.2, 0.0);
+  for (const Point2& o : {Point2(0.8, 0.3), Point2(-1.0, 2.0)}) {
+    EXPECT_NEAR(FootprintCbf::faceRate(o, u, 0), -0.5, kTol);
+    EXPECT_NEAR(FootprintCbf::faceRate(o, u, 1), 0.5, kTol);
+    EXPECT_NEAR(FootprintCbf::faceRate(o, u, 2), 0.2, kTol);
+    EXPECT_NEAR(FootprintCbf::faceRate(o, u, 3), -0.2, kTol);
+  }
+}
+
+TEST(FootprintCbf, FaceRateOfPureRotation) {
+  // Turning left at 1 rad/s by d_theta maps O = (0.8, 0.3) to R(d_theta) O
+  // = (0.8 + 0.3 d_theta, 0.3 - 0.8 d_theta): the point moves forward and to the right.
+  const Input u(0.0, 0.0, 1.0);
+  const Point2 o(0.8, 0.3);
+  EXPECT_NEAR(FootprintCbf::faceRate(o, u, 0), 0.3, kTol);
+  EXPECT_NEAR(FootprintCbf::faceRate(o, u, 1), -0.3, kTol);
+  EXPECT_NEAR(FootprintCbf::faceRate(o, u, 2), -0.8, kTol);
+  EXPECT_NEAR(FootprintCbf::faceRate(o, u, 3), 0.8, kTol);
+  // Twice the turn rate, twice the rate; a point at the centre does not move.
+  EXPECT_NEAR(FootprintCbf::faceRate(o, Input(0.0, 0.0, -2.0), 2), 1.6, kTol);
+  EXPECT_NEAR(FootprintCbf::faceRate(Point2::Zero(), u, 0), 0.0, kTol);
+}
+
+TEST(FootprintCbf, FaceRateIsTheDerivativeOfTheFaceValueAlongTheDynamics) {
+  // dh_j/dt = grad h_j . g(x, u): central difference of h along x +- dt g(x, u).
+  const FootprintCbf cbf = defaultCbf();
+  constexpr double dt = 1e-6;
+  for (const RandomCase& c : randomCases(11u, 12)) {
+    const State g = iwander_cbmpc::startFrameVelocity(c.x, c.u);
+    const Point2 o = FootprintCbf::bodyFramePoint(c.x, c.p);
+    for (int j = 0; j < kFaceCount; ++j) {
+      const double up = cbf.faceValues(FootprintCbf::bodyFramePoint(c.x + dt * g, c.p))[j];
+      const double down = cbf.faceValues(FootprintCbf::bodyFramePoint(c.x - dt * g, c.p))[j];
+      EXPECT_NEAR(FootprintCbf::faceRate(o, c.u, j), (up - down) / (2.0 * dt), kFdTol)
+          << "face " << j << " x = " << c.x.transpose() << " p = " << c.p.transpose();
+    }
+  }
+}
+
+// ---- faceGradient ---------------------------------------------------------------------------
+
+TEST(FootprintCbf, FaceGradientSignOfTheHeadingTermByHand) {
+  // p = (1, 0.5) from the start pose. Turning left by d_theta moves the point's body x to
+  // 1 + 0.5 d_theta, so dh_front/dtheta = +0.5 (the paper's Eq. (11) would give -0.5), and
+  // moving the base forward by dq_x lowers h_front by dq_x.
+  const Eigen::Vector3d g = FootprintCbf::faceGradient(State::Zero(), Point2(1.0, 0.5), 0);
+  EXPECT_VEC_NEAR(g, Eigen::Vector3d(-1.0, 0.0, 0.5), kTol);
+  // Left face: body y becomes 0.5 - 1 d_theta.
+  EXPECT_VEC_NEAR(FootprintCbf::faceGradient(State::Zero(), Point2(1.0, 0.5), 2),
+                  Eigen::Vector3d(0.0, -1.0, -1.0), kTol);
+}
+
+TEST(FootprintCbf, FaceGradientMatchesFiniteDifferencesForEveryFace) {
+  const FootprintCbf cbf = defaultCbf();
+  for (const RandomCase& c : randomCases(23u, 15)) {
+    for (int j = 0; j < kFaceCount; ++j) {
+      const auto h = [&](const Eigen::VectorXd& x) {
+        return cbf.faceValues(FootprintCbf::bodyFramePoint(State(x), c.p))[j];
+      };
+      const Eigen::VectorXd fd = centralDifferenceGradient(h, Eigen::VectorXd(c.x));
+      EXPECT_VEC_NEAR(FootprintCbf::faceGradient(c.x, c.p, j), fd, kFdTol)
+          << "face " << j << " x = " << c.x.transpose() << " p = " << c.p.transpose();
+    }
+  }
+}
+
+// ---- row and rowGradient --------------------------------------------------------------------
+
+TEST(FootprintCbf, RowByHand) {
+  // x = 0, p = O = (0.8, 0.3), u = (0.5, -0.2, 1): front face rate = -0.5 + 1 * 0.3 = -0.2,
+  // h_front = 0.35.
+  const FootprintCbf cbf = defaultCbf();
+  const Point2 p(0.8, 0.3);
+  const Input u(0.5, -0.2, 1.0);
+  EXPECT_NEAR(cbf.row(State::Zero(), u, p, 0, 1.0, 0.0), -0.2 + 0.35, kTol);
+  // gamma = 2, floor -0.1: -0.2 + 2 (0.35 + 0.1).
+  EXPECT_NEAR(cbf.row(State::Zero(), u, p, 0, 2.0, -0.1), 0.7, kTol);
+  // Left face: rate = 0.2 - 0.8 = -0.6, h_left = 0.3 - 0.4 = -0.1.
+  EXPECT_NEAR(cbf.row(State::Zero(), u, p, 2, 1.0, 0.0), -0.7, kTol);
+}
+
+TEST(FootprintCbf, RowEqualsFaceRatePlusGammaTimesFloorShiftedBarrier) {
+  const FootprintCbf cbf = defaultCbf();
+  const double gamma = 0.7;
+  const double floor = -0.12;
+  for (const RandomCase& c : randomCases(5u, 10)) {
+    const Point2 o = FootprintCbf::bodyFramePoint(c.x, c.p);
+    const auto h = cbf.faceValues(o);
+    for (int j = 0; j < kFaceCount; ++j) {
+      EXPECT_NEAR(cbf.row(c.x, c.u, c.p, j, gamma, floor),
+                  FootprintCbf::faceRate(o, c.u, j) + gamma * (h[j] - floor), kTol)
+          << "face " << j;
+    }
+  }
+}
+
+TEST(FootprintCbf, RowGradientMatchesFiniteDifferencesForEveryFace) {
+  const FootprintCbf cbf = defaultCbf();
+  for (const double gamma : {1.0, 0.3}) {
+    for (const RandomCase& c : randomCases(41u, 15)) {
+      for (int j = 0; j < kFaceCount; ++j) {
+        Eigen::Vector3d d_state;
+        Eigen::Vector3d d_input;
+        cbf.rowGradient(c.x, c.u, c.p, j, gamma, d_state, d_input);
+        const auto r_of_x = [&](const Eigen::VectorXd& x) {
+          return cbf.row(State(x), c.u, c.p, j, gamma, -0.05);
+        };
+        const auto r_of_u = [&](const Eigen::VectorXd& u) {
+          return cbf.row(c.x, Input(u), c.p, j, gamma, -0.05);
+        };
+        EXPECT_VEC_NEAR(d_state, centralDifferenceGradient(r_of_x, Eigen::VectorXd(c.x)),
+                        kFdTol)
+            << "face " << j << " gamma " << gamma << " x = " << c.x.transpose();
+        EXPECT_VEC_NEAR(d_input, centralDifferenceGradient(r_of_u, Eigen::VectorXd(c.u)),
+                        kFdTol)
+            << "face " << j << " gamma " << gamma << " u = " << c.u.transpose();
+      }
+    }
+  }
+}
+
+TEST(FootprintCbf, RowGradientWithRespectToTheInputByHand) {
+  // dr/dv = -n_j, dr/domega = n_j^T J O = n_j^T (O_y, -O_x); O = (0.8, 0.3) at x = 0.
+  const FootprintCbf cbf = defaultCbf();
+  Eigen::Vector3d d_state;
+  Eigen::Vector3d d_input;
+  cbf.rowGradient(State::Zero(), Input(0.1, 0.2, 0.0), Point2(0.8, 0.3), 3, 1.0, d_state,
+                  d_input);
+  EXPECT_VEC_NEAR(d_input, Eigen::Vector3d(0.0, 1.0, 0.8), kTol);
+  // With omega = 0 and gamma = 1 the state part is gamma * grad h_right = (0, 1, n^T J O).
+  EXPECT_VEC_NEAR(d_state, Eigen::Vector3d(0.0, 1.0, 0.8), kTol);
+}

@@ -1,0 +1,214 @@
+// Hand-computed checks of the variable-admittance baseline (AC). All numbers use the default
+// settings: M = D = 20 on every channel, D_max = 400, d_0 = 0.8 m, d_min = 0.1 m, footprint
+// a = 0.45 m, b = 0.40 m, T = 0.1 s, input limit (1, 1, 1.5).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/variable_admittance.h"
+
+namespace iwander_cbmpc {
+namespace {
+
+constexpr double kTol = 1e-12;
+constexpr double kStep = 0.1;
+const Eigen::Vector3d kLimit(1.0, 1.0, 1.5);
+
+VariableAdmittance makeAc() { return VariableAdmittance({}, {}, kLimit); }
+
+void expectMatrixNear(const Eigen::Matrix2d& actual, const Eigen::Matrix2d& expected,
+                      double tol) {
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      EXPECT_NEAR(actual(r, c), expected(r, c), tol) << "entry (" << r << ", " << c << ")";
+    }
+  }
+}
+
+void expectInputNear(const Input& actual, const Input& expected, double tol) {
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(actual[d], expected[d], tol) << "channel " << d;
+}
+
+Eigen::Matrix2d diag(double xx, double yy) {
+  Eigen::Matrix2d m;
+  m << xx, 0.0, 0.0, yy;
+  return m;
+}
+
+std::string thrownMessage(const VariableAdmittanceSettings& s) {
+  try {
+    VariableAdmittance ac(s, {}, kLimit);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(VariableAdmittance, NoObstaclesStepIsImplicitEulerPerChannel) {
+  const auto ac = makeAc();
+  const Input v(0.2, -0.1, 0.3);
+  const Wrench f(10.0, 5.0, 2.0);
+  // (M v + T F) / (M + T D) with M = D = 20, T = 0.1: denominator 22.
+  const Input expected((4.0 + 1.0) / 22.0, (-2.0 + 0.5) / 22.0, (6.0 + 0.2) / 22.0);
+  expectInputNear(ac.step(v, f, {}, kStep), expected, kTol);
+}
+
+TEST(VariableAdmittance, SaturatedPointStraightAheadAddsFullProjection) {
+  const auto ac = makeAc();
+  // (0.5, 0) is 0.05 m in front of the front face: w_d = 1, p_hat = (1, 0), g_dir = 1.
+  const PointList points{Point2(0.5, 0.0)};
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), diag(400.0, 0.0), kTol);
+  // Exactly at d_min (0.55, 0) the weight is still 1.
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), {Point2(0.55, 0.0)}), diag(400.0, 0.0),
+                   kTol);
+}
+
+TEST(VariableAdmittance, SaturatedStepUsesExtraDamping) {
+  const auto ac = makeAc();
+  // vx' = (20 * 0.5 + 0.1 * 10) / (20 + 0.1 * (20 + 400)) = 11 / 62; vy stays 0.
+  const Input next = ac.step(Input(0.5, 0.0, 0.0), Wrench(10.0, 0.0, 0.0), {Point2(0.5, 0.0)},
+                             kStep);
+  expectInputNear(next, Input(11.0 / 62.0, 0.0, 0.0), kTol);
+}
+
+TEST(VariableAdmittance, OffAxisPointCouplesThePlanarChannels) {
+  const auto ac = makeAc();
+  // (0.33, 0.44) = 0.55 (0.6, 0.8): 0.04 m beside the left face, so w_d = 1. Moving along +x
+  // gives g_dir = 0.6, alpha = 240 and dD = 240 [[0.36, 0.48], [0.48, 0.64]].
+  const PointList points{Point2(0.33, 0.44)};
+  Eigen::Matrix2d expected;
+  expected << 86.4, 115.2, 115.2, 153.6;
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
+
+  // (M + T D) = [[30.64, 11.52], [11.52, 37.36]], det = 1012, rhs = M v = (10, 0):
+  // v' = (37.36 * 10, -11.52 * 10) / 1012. The coupling steers away from the point.
+  const Input next = ac.step(Input(0.5, 0.0, 0.0), Wrench::Zero(), points, kStep);
+  expectInputNear(next, Input(373.6 / 1012.0, -115.2 / 1012.0, 0.0), 1e-12);
+}
+
+TEST(VariableAdmittance, ContributionsOfSeveralPointsAdd) {
+  const auto ac = makeAc();
+  const PointList points{Point2(0.5, 0.0), Point2(0.33, 0.44)};
+  Eigen::Matrix2d expected;
+  expected << 486.4, 115.2, 115.2, 153.6;
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
+}
+
+TEST(VariableAdmittance, PointBehindAddsNothing) {
+  const auto ac = makeAc();
+  // Behind the back face at 0.05 m: g_dir = max(0, -1) = 0.
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), {Point2(-0.5, 0.0)}), diag(0.0, 0.0),
+                   kTol);
+  // Beside the walker (perpendicular to the motion): g_dir = 0 as well.
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), {Point2(0.0, 0.45)}), diag(0.0, 0.0),
+                   kTol);
+}
+
+TEST(VariableAdmittance, HalfwayPointGivesHalfDmaxTimesDirectionGain) {
+  const auto ac = makeAc();
+  // Clearance 0.45 m = (d_min + d_0) / 2, so w_d = (0.8 - 0.45) / 0.7 = 0.5. The velocity
+  // (0.3, 0.4) has u_hat = (0.6, 0.8).
+  const Input v(0.3, 0.4, 0.0);
+  // Ahead of the front face: p_hat = (1, 0), g_dir = 0.6, alpha = 400 * 0.5 * 0.6 = 120.
+  expectMatrixNear(ac.extraDamping(v, {Point2(0.9, 0.0)}), diag(120.0, 0.0), 1e-9);
+  // Beside the left face: p_hat = (0, 1), g_dir = 0.8, alpha = 160.
+  expectMatrixNear(ac.extraDamping(v, {Point2(0.0, 0.85)}), diag(0.0, 160.0), 1e-9);
+}
+
+TEST(VariableAdmittance, PointAtOrBeyondActivationDistanceAddsNothing) {
+  const auto ac = makeAc();
+  const Input v(0.5, 0.0, 0.0);
+  expectMatrixNear(ac.extraDamping(v, {Point2(1.25, 0.0)}), diag(0.0, 0.0), kTol);  // d = d_0
+  expectMatrixNear(ac.extraDamping(v, {Point2(2.0, 0.0)}), diag(0.0, 0.0), kTol);
+  // Just inside d_0 the weight is small but not zero: w_d = 0.01 / 0.7.
+  expectMatrixNear(ac.extraDamping(v, {Point2(1.24, 0.0)}), diag(400.0 * 0.01 / 0.7, 0.0), 1e-9);
+}
+
+TEST(VariableAdmittance, AtRestAddsNothing) {
+  const auto ac = makeAc();
+  const PointList points{Point2(0.5, 0.0)};
+  expectMatrixNear(ac.extraDamping(Input::Zero(), points), diag(0.0, 0.0), kTol);
+  // Below the 1e-6 m/s rest threshold; a pure rotation is at rest for the planar rule too.
+  expectMatrixNear(ac.extraDamping(Input(5e-7, 0.0, 0.0), points), diag(0.0, 0.0), kTol);
+  expectMatrixNear(ac.extraDamping(Input(0.0, 0.0, 1.0), points), diag(0.0, 0.0), kTol);
+  // Starting from rest the first step therefore uses only the nominal damping:
+  // vx' = 0.1 * 10 / 22.
+  expectInputNear(ac.step(Input::Zero(), Wrench(10.0, 0.0, 0.0), points, kStep),
+                  Input(1.0 / 22.0, 0.0, 0.0), kTol);
+}
+
+TEST(VariableAdmittance, PersistentPushTowardPointAheadIsSlowed) {
+  const auto ac = makeAc();
+  const Wrench push(15.0, 0.0, 0.0);
+  const PointList ahead{Point2(0.5, 0.0)};
+  Input free_v = Input::Zero();
+  Input blocked_v = Input::Zero();
+  // The free channel contracts by 20 / 22 per step: 400 steps leave an error below 1e-16.
+  for (int k = 0; k < 400; ++k) {
+    free_v = ac.step(free_v, push, {}, kStep);
+    blocked_v = ac.step(blocked_v, push, ahead, kStep);
+  }
+  // Steady states F / D: 15 / 20 without the point, 15 / (20 + 400) with it.
+  EXPECT_NEAR(free_v.x(), 0.75, 1e-9);
+  EXPECT_NEAR(blocked_v.x(), 15.0 / 420.0, 1e-9);
+  EXPECT_LT(blocked_v.x(), free_v.x());
+  EXPECT_GT(blocked_v.x(), 0.0);  // damped, not stopped: the AC cannot guarantee safety
+}
+
+TEST(VariableAdmittance, InvalidSettingsThrow) {
+  VariableAdmittanceSettings equal_distances;
+  equal_distances.activation_distance = 0.1;
+  equal_distances.saturation_distance = 0.1;
+  const std::string equal_msg = thrownMessage(equal_distances);
+  EXPECT_NE(equal_msg.find("activation_distance"), std::string::npos) << equal_msg;
+  EXPECT_EQ(equal_msg, describe(validate(equal_distances)));
+
+  VariableAdmittanceSettings inverted;
+  inverted.activation_distance = 0.05;
+  EXPECT_NE(thrownMessage(inverted).find("activation_distance"), std::string::npos);
+
+  VariableAdmittanceSettings negative_dmax;
+  negative_dmax.max_extra_damping = -1.0;
+  EXPECT_NE(thrownMessage(negative_dmax).find("max_extra_damping"), std::string::npos);
+
+  VariableAdmittanceSettings nan_mass;
+  nan_mass.admittance.mass[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(thrownMessage(nan_mass).find("admittance.mass[1]"), std::string::npos);
+
+  const VariableAdmittanceSettings ok;
+  EXPECT_THROW(VariableAdmittance(ok, {}, Eigen::Vector3d(1.0, 0.0, 1.0)), std::invalid_argument);
+  FootprintSettings flat;
+  flat.half_width = 0.0;
+  EXPECT_THROW(VariableAdmittance(ok, flat, kLimit), std::invalid_argument);
+  EXPECT_NO_THROW(VariableAdmittance(ok, {}, kLimit));
+}
+
+TEST(VariableAdmittance, NonFiniteInputGivesZeroCommand) {
+  const auto ac = makeAc();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const Input v(0.5, 0.2, 0.1);
+  const Wrench f(10.0, 0.0, 0.0);
+  expectInputNear(ac.step(v, Wrench(nan, 0.0, 0.0), {}, kStep), Input::Zero(), 0.0);
+  expectInputNear(ac.step(v, Wrench(0.0, 0.0, inf), {}, kStep), Input::Zero(), 0.0);
+  expectInputNear(ac.step(Input(0.0, nan, 0.0), f, {}, kStep), Input::Zero(), 0.0);
+  expectInputNear(ac.step(v, f, {Point2(nan, 1.0)}, kStep), Input::Zero(), 0.0);
+  expectInputNear(ac.step(v, f, {}, nan), Input::Zero(), 0.0);
+}
+
+TEST(VariableAdmittance, CommandIsClippedToInputLimit) {
+  const auto ac = makeAc();
+  // Unclipped: (0.1 * 1000) / 22 = 4.55 on each channel, far beyond (1, 1, 1.5).
+  const Input next = ac.step(Input::Zero(), Wrench(1000.0, -1000.0, 1000.0), {}, kStep);
+  expectInputNear(next, Input(1.0, -1.0, 1.5), kTol);
+  // A channel inside its limit is left alone: vy' = 0.1 * 2 / 22.
+  const Input mixed = ac.step(Input::Zero(), Wrench(1000.0, 2.0, -1000.0), {}, kStep);
+  expectInputNear(mixed, Input(1.0, 0.2 / 22.0, -1.5), kTol);
+}
+
+}  // namespace
+}  // namespace iwander_cbmpc
