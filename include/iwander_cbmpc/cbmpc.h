@@ -115,7 +115,7 @@ typedef struct cbmpc_settings {
   double inner_constraint_tolerance; /**< NLopt row tolerance [m/s], > 0 (1e-8) */
   double constraint_backoff;        /**< SLSQP imposes rows >= this [m/s], 0..0.1 (1e-7) */
   double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */
-  double relative_cost_tolerance;   /**< SLSQP ftol_rel, > 0 (1e-9) */
+  double relative_cost_tolerance;   /**< SLSQP ftol_rel, > 0 (5e-8) */
   int max_inner_iterations;         /**< SLSQP evaluations per run, 1..100000 (200) */
   int max_outer_iterations;         /**< working-set updates per step, 1..1000 (12) */
   double max_solve_time;            /**< budget per step [s], > 0 (0.05) */

@@ -106,6 +106,10 @@ class SlsqpOcpSolver final : public OcpSolver {
     const std::size_t cells = static_cast<std::size_t>(n_) * max_points_;
     face_mask_.assign(cells, 0);
     face_history_.assign(cells, 0);
+    cell_value_.assign(cells, 0.0);
+    cell_face_.assign(cells, 0);
+    point_violated_.assign(max_points_, 0);
+    stale_cells_.reserve(cells);
     inputs_.resize(n_);
     anchor_.resize(n_);
     grad_u_.resize(n_);
@@ -131,6 +135,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     bound_rows_.reserve(6 * static_cast<std::size_t>(n_));
     group_.reserve(max_points_);
     hull_.reserve(2 * static_cast<std::size_t>(max_points_));
+    kept_.reserve(2 * static_cast<std::size_t>(max_points_));
   }
 
   ~SlsqpOcpSolver() override {
@@ -391,9 +396,54 @@ class SlsqpOcpSolver final : public OcpSolver {
           }
         }
         hullVertices(data_->obstacles, group_, hull_);
+        if (hull_.size() > 2) keepVerticesFacingTheRobot(k, face);
         for (int i : hull_) cbf_rows_.push_back({k, i, face});
       }
     }
+  }
+
+  // Among the hull vertices of a (step, face) group, keeps those that can minimise the row for
+  // headings and yaw rates near the current iterate. The row is w^T R(theta)(p - q) + const with
+  // w = gamma n + omega J^T n, so it is smallest at the vertex extreme in direction
+  // -R(theta)^T w, whose angle is theta + angle(n) + atan2(omega, gamma) + pi. A vertex is kept
+  // if that angle, over theta_k +- dtheta_k and omega_k +- domega, can fall in its normal cone.
+  // This is a heuristic on what SLSQP sees; the exact check after the run is the guarantee.
+  void keepVerticesFacingTheRobot(int k, int face) {
+    constexpr double kPi = 3.14159265358979323846;
+    constexpr double kYawRateSpread = 0.5;  // [rad/s] how far omega_k may move in one run
+    const double gamma = model_.settings().cbf_rate;
+    const double omega_max = model_.settings().input_limit.z();
+    const double omega = inputs_[k].z();
+    const double omega_lo = std::max(omega - kYawRateSpread, -omega_max);
+    const double omega_hi = std::min(omega + kYawRateSpread, omega_max);
+    const double theta_spread = 0.2 + k * model_.step() * kYawRateSpread;
+    const Eigen::Vector2d n = faceNormal(face);
+    const double base = rollout_.states[k].z() + std::atan2(n.y(), n.x()) + kPi;
+    const double lo = base - theta_spread + std::atan2(omega_lo, gamma);
+    const double width = 2.0 * theta_spread + std::atan2(omega_hi, gamma) -
+                         std::atan2(omega_lo, gamma);
+    if (width >= 2.0 * kPi) return;
+    const auto wrap = [&](double a) {
+      a = std::fmod(a, 2.0 * kPi);
+      return a < 0.0 ? a + 2.0 * kPi : a;
+    };
+    const auto overlaps = [&](double a0, double wa, double b0, double wb) {
+      return wrap(b0 - a0) <= wa || wrap(a0 - b0) <= wb;
+    };
+    const PointList& pts = data_->obstacles;
+    const std::size_t m = hull_.size();
+    // Outward normal angle of the counter-clockwise edge from hull_[i] to hull_[i + 1].
+    const auto edgeNormal = [&](std::size_t i) {
+      const Point2 d = pts[hull_[(i + 1) % m]] - pts[hull_[i]];
+      return std::atan2(-d.x(), d.y());
+    };
+    kept_.clear();
+    for (std::size_t i = 0; i < m; ++i) {
+      const double from = edgeNormal((i + m - 1) % m);
+      const double cone = wrap(edgeNormal(i) - from);
+      if (overlaps(lo, width, from, cone)) kept_.push_back(hull_[i]);
+    }
+    hull_.swap(kept_);
   }
 
   // One SLSQP run on the current working set from inputs_/slack_. False on NLopt failure.
@@ -478,19 +528,33 @@ class SlsqpOcpSolver final : public OcpSolver {
         anchor_rollout_ = rollout_;
       }
 
-      bool changed = false;
+      // Every exact row at the new plan; a point with a violated row brings all of its
+      // near-binding rows along, because violations of one point cluster in time and adding
+      // them one solve at a time costs a full SLSQP run each.
+      std::fill(point_violated_.begin(), point_violated_.end(), 0);
       for (int k = 0; k < n_; ++k) {
         const State& x = rollout_.states[k];
         for (int i = 0; i < points; ++i) {
           const Point2& p = data_->obstacles[i];
-          const double floor = data_->floorOf(i);
           const int face = cbf.activeFace(FootprintCbf::bodyFramePoint(x, p));
+          const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i)) + slack_[k];
+          cell_face_[cell(k, i)] = static_cast<std::uint8_t>(face);
+          cell_value_[cell(k, i)] = r;
+          if (face_mask_[cell(k, i)] == 0 && r < -check_tol) point_violated_[i] = 1;
+        }
+      }
+      bool changed = false;
+      for (int k = 0; k < n_; ++k) {
+        for (int i = 0; i < points; ++i) {
+          const Point2& p = data_->obstacles[i];
+          const double floor = data_->floorOf(i);
+          const int face = cell_face_[cell(k, i)];
           const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
-          const double r = model_.row(rollout_, inputs_, k, p, face, floor) + slack_[k];
+          const double r = cell_value_[cell(k, i)];
           std::uint8_t& mask = face_mask_[cell(k, i)];
           std::uint8_t& history = face_history_[cell(k, i)];
           if (mask == 0) {
-            if (r < -check_tol) {
+            if (r < -check_tol || (point_violated_[i] && r < settings_.working_set_margin)) {
               const int anchor_face = cbf.activeFace(
                   FootprintCbf::bodyFramePoint(anchor_rollout_.states[k], p));
               mask = static_cast<std::uint8_t>(1u << anchor_face);
@@ -511,13 +575,28 @@ class SlsqpOcpSolver final : public OcpSolver {
             mask = (history & bit) ? static_cast<std::uint8_t>(mask | bit) : bit;  // cycling
             history = static_cast<std::uint8_t>(history | bit);
             changed = true;
+          } else {
+            stale_cells_.push_back(static_cast<int>(cell(k, i)));
           }
         }
+      }
+      for (int k = 0; k < n_; ++k) {
         const Eigen::Vector3d& limit = model_.settings().input_limit;
         for (int d = 0; d < 3; ++d) {
           if (std::abs(inputs_[k][d]) > limit[d] + check_tol) changed |= addNearBounds(k);
         }
       }
+      if (changed) {
+        // SLSQP runs again anyway: bring every working row whose face went stale up to the
+        // current plan too, or it flips one run later.
+        for (int c : stale_cells_) {
+          const std::uint8_t bit = static_cast<std::uint8_t>(1u << cell_face_[c]);
+          face_mask_[c] = (face_history_[c] & bit) ? static_cast<std::uint8_t>(face_mask_[c] | bit)
+                                                   : bit;
+          face_history_[c] = static_cast<std::uint8_t>(face_history_[c] | bit);
+        }
+      }
+      stale_cells_.clear();
       if (!changed) return true;
     }
     sol.status = SolveStatus::kOuterLimit;
@@ -663,6 +742,11 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<BoundRow> bound_rows_;
   std::vector<int> group_;
   std::vector<int> hull_;
+  std::vector<int> kept_;
+  std::vector<double> cell_value_;        // per (k, point): exact row at the last plan
+  std::vector<std::uint8_t> cell_face_;   // per (k, point): argmax face at the last plan
+  std::vector<std::uint8_t> point_violated_;
+  std::vector<int> stale_cells_;  // working cells whose face changed but did not matter
 
   InputSequence zero_inputs_;
   std::vector<double> values_;

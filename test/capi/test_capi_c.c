@@ -138,7 +138,7 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_scalar("inner_constraint_tolerance", s->inner_constraint_tolerance, 1e-8) ||
          check_scalar("constraint_backoff", s->constraint_backoff, 1e-7) ||
          check_scalar("feasibility_tolerance", s->feasibility_tolerance, 1e-6) ||
-         check_scalar("relative_cost_tolerance", s->relative_cost_tolerance, 1e-9) ||
+         check_scalar("relative_cost_tolerance", s->relative_cost_tolerance, 5e-8) ||
          check_scalar("max_inner_iterations", s->max_inner_iterations, 200) ||
          check_scalar("max_outer_iterations", s->max_outer_iterations, 12) ||
          check_scalar("max_solve_time", s->max_solve_time, 0.05) ||

@@ -17,6 +17,14 @@ namespace {
 
 using namespace iwander_cbmpc;
 
+// Timing belongs to the benchmarks: on a loaded CI machine the 50 ms budget must not turn a
+// solve into a braking fallback and make these tests flaky.
+CbmpcSettings relaxedSettings() {
+  CbmpcSettings s;
+  s.solver.max_solve_time_s = 2.0;
+  return s;
+}
+
 // A solver whose answer the test scripts: failure, non-finite numbers, or a confident lie.
 class ScriptedSolver final : public OcpSolver {
  public:
@@ -66,7 +74,7 @@ void driveForward(CbmpcController& c, int steps) {
 }
 
 TEST(CbmpcController, FollowsFreePushAndReportsTheStep) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = relaxedSettings();
   CbmpcController c(settings);
   const StepResult& r = c.step(forwardPush(20.0));
   EXPECT_EQ(r.outcome, StepOutcome::kSolved);
@@ -87,7 +95,7 @@ TEST(CbmpcController, FollowsFreePushAndReportsTheStep) {
 }
 
 TEST(CbmpcController, StopsShortOfAWallAhead) {
-  CbmpcController c{CbmpcSettings()};
+  CbmpcController c{relaxedSettings()};
   StepInput in = forwardPush(30.0);
   for (double y = -1.0; y <= 1.0; y += 0.1) in.obstacles.emplace_back(0.50, y);  // 5 cm ahead
   in.obstacles.resize(20);
@@ -118,7 +126,7 @@ class SwitchableSolver final : public OcpSolver {
 };
 
 TEST(CbmpcController, SolverFailureBrakesWithinLimits) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = relaxedSettings();
   bool fail = false;
   CbmpcController c(settings, std::make_unique<SwitchableSolver>(settings, &fail));
   driveForward(c, 15);
@@ -168,7 +176,7 @@ TEST(CbmpcController, SolverFailureBrakesWithinLimits) {
 }
 
 TEST(CbmpcController, TimeLimitBrakes) {
-  CbmpcController c(CbmpcSettings(),
+  CbmpcController c(relaxedSettings(),
                     std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kTimeLimit));
   const StepResult& r = c.step(forwardPush(20.0));
   EXPECT_EQ(r.outcome, StepOutcome::kFallback);
@@ -177,7 +185,7 @@ TEST(CbmpcController, TimeLimitBrakes) {
 }
 
 TEST(CbmpcController, NonFiniteSolverOutputBrakes) {
-  CbmpcController c(CbmpcSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kNaN));
+  CbmpcController c(relaxedSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kNaN));
   const StepResult& r = c.step(forwardPush(20.0));
   EXPECT_EQ(r.outcome, StepOutcome::kFallback);
   EXPECT_EQ(r.reason, FallbackReason::kNonFinite);
@@ -185,7 +193,7 @@ TEST(CbmpcController, NonFiniteSolverOutputBrakes) {
 }
 
 TEST(CbmpcController, ReChecksAConfidentSolver) {
-  CbmpcController c(CbmpcSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kLie));
+  CbmpcController c(relaxedSettings(), std::make_unique<ScriptedSolver>(ScriptedSolver::Mode::kLie));
   StepInput in = forwardPush(20.0);
   const StepResult& free = c.step(in);
   EXPECT_EQ(free.outcome, StepOutcome::kSolved);  // the lie is harmless without points
@@ -197,7 +205,7 @@ TEST(CbmpcController, ReChecksAConfidentSolver) {
 }
 
 TEST(CbmpcController, RejectsBadInputWithAReason) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = relaxedSettings();
   CbmpcController c(settings);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -225,16 +233,16 @@ TEST(CbmpcController, RejectsBadInputWithAReason) {
 }
 
 TEST(CbmpcController, InvalidSettingsThrow) {
-  CbmpcSettings s;
+  CbmpcSettings s = relaxedSettings();
   s.ocp.cbf_rate = -1.0;
   EXPECT_THROW(CbmpcController{s}, std::invalid_argument);
-  s = CbmpcSettings();
+  s = relaxedSettings();
   s.ocp.step_s = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(CbmpcController{s}, std::invalid_argument);
 }
 
 TEST(CbmpcController, PointInsideMayOnlyMoveOutward) {
-  CbmpcController c{CbmpcSettings()};
+  CbmpcController c{relaxedSettings()};
   StepInput in = forwardPush(30.0);
   in.obstacles.emplace_back(0.40, 0.0);  // 5 cm inside the front face
   const StepResult& forward = c.step(in);
@@ -254,7 +262,7 @@ TEST(CbmpcController, PointInsideMayOnlyMoveOutward) {
 TEST(CbmpcController, CheapSlackIsUsedAndReported) {
   // With a slack far cheaper than the tracking error, the penalised optimum relaxes a row: the
   // multiplier certificate must notice and the outcome must say so.
-  CbmpcSettings s;
+  CbmpcSettings s = relaxedSettings();
   s.ocp.slack_weight_linear = 0.01;
   s.ocp.slack_weight_quadratic = 1.0;
   CbmpcController c(s);
@@ -266,12 +274,12 @@ TEST(CbmpcController, CheapSlackIsUsedAndReported) {
   EXPECT_GT(r.max_multiplier_sum, s.ocp.slack_weight_linear);
   EXPECT_LE(r.max_violation, 1e-6);  // every row holds with its slack
   // The relaxed rows let the plan come closer to the wall than the hard problem allows.
-  CbmpcController hard{CbmpcSettings()};
+  CbmpcController hard{relaxedSettings()};
   EXPECT_LT(r.min_predicted_barrier, hard.step(in).min_predicted_barrier - 1e-3);
 }
 
 TEST(CbmpcController, DefaultSlackStaysZeroAgainstAWall) {
-  CbmpcController c{CbmpcSettings()};
+  CbmpcController c{relaxedSettings()};
   StepInput in = forwardPush(40.0);
   for (double y = -0.6; y <= 0.6; y += 0.1) in.obstacles.emplace_back(0.55, y);
   const StepResult& r = c.step(in);

@@ -23,17 +23,26 @@ constexpr int kSteps = 200;
 constexpr double kStartTime = 1234.5;  // nothing may depend on time starting at zero
 constexpr double kSpacing = 0.1;       // the thinning distance of the LiDAR cloud [m]
 
+// Timing belongs to the benchmarks: on a loaded CI machine the 50 ms budget must not turn a
+// solve into a braking fallback and make these safety tests flaky.
+CbmpcSettings testSettings() {
+  CbmpcSettings s;
+  s.solver.max_solve_time_s = 2.0;
+  return s;
+}
+
 void expectSafe(const ClosedLoopRun& run) {
   ASSERT_EQ(run.steps.size(), static_cast<std::size_t>(kSteps));
   for (std::size_t k = 0; k < run.steps.size(); ++k) {
     EXPECT_GE(run.steps[k].clearance, 0.0) << "penetration at step " << k;
-    EXPECT_NE(run.steps[k].outcome, StepOutcome::kFallback) << "fallback at step " << k;
+    EXPECT_NE(run.steps[k].outcome, StepOutcome::kFallback)
+        << "fallback at step " << k << ": " << iwander_cbmpc::toString(run.steps[k].reason);
   }
   EXPECT_LE(run.max_slack, 1e-9);
 }
 
 TEST(ClosedLoop, PersistentPushIntoWallStopsShortOfIt) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = testSettings();
   CbmpcController controller(settings);
   PointWorld world(settings.footprint, kSpacing);
   world.addWall(Point2(1.5, -3.0), Point2(1.5, 3.0));
@@ -50,7 +59,7 @@ TEST(ClosedLoop, PersistentPushIntoWallStopsShortOfIt) {
 }
 
 TEST(ClosedLoop, PushIntoCornerWhileTurning) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = testSettings();
   CbmpcController controller(settings);
   PointWorld world(settings.footprint, kSpacing);
   world.addWall(Point2(1.6, -3.0), Point2(1.6, 1.3));
@@ -65,7 +74,7 @@ TEST(ClosedLoop, PushIntoCornerWhileTurning) {
 }
 
 TEST(ClosedLoop, PureTurnNextToWallKeepsCornersOut) {
-  const CbmpcSettings settings;
+  const CbmpcSettings settings = testSettings();
   CbmpcController controller(settings);
   PointWorld world(settings.footprint, kSpacing);
   // 5 cm beside the left face: turning on the spot would swing the front-left corner

@@ -50,8 +50,10 @@ struct SolverSettings {
   double constraint_backoff = 1e-7;
   /// The returned plan must satisfy every exact CBF row to this plus its slack [m/s].
   double feasibility_tolerance = 1e-6;
-  /// Relative change of the cost at which one inner SLSQP solve stops.
-  double relative_cost_tolerance = 1e-9;
+  /// Relative change of the cost at which one inner SLSQP solve stops. 5e-8 keeps 196 of the
+  /// benchmark's 200 n20 instances within 1e-3 of the best known cost (as 1e-9 does) at a
+  /// fifth less solve time; 1e-7 loses one more instance.
+  double relative_cost_tolerance = 5e-8;
   int max_inner_iterations = 200;   ///< SLSQP iterations per inner solve
   int max_outer_iterations = 12;    ///< working-set updates per step
   /// Wall-clock budget of one step [s]; well inside the control period T.
