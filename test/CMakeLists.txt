@@ -57,3 +57,9 @@ set_tests_properties(test_solve_instances PROPERTIES LABELS "integration")
 add_test(NAME test_core_is_ros_free
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_ros_free.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_core_is_ros_free PROPERTIES LABELS "lint")
+
+# Install, then build and run a downstream project against the installed package.
+add_test(NAME test_install_consumer
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_install_consumer.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_install_consumer PROPERTIES LABELS "integration")
