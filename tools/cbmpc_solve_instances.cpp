@@ -200,7 +200,8 @@ int main(int argc, char** argv) {
     std::string text = status == CBMPC_OK ? cbmpc_outcome_string(info.outcome)
                                           : std::string(cbmpc_last_error(controller));
     if (info.outcome == CBMPC_OUTCOME_FALLBACK) {
-      text += std::string(": ") + cbmpc_fallback_reason_string(info.fallback_reason);
+      text += std::string(": ") + cbmpc_fallback_reason_string(info.fallback_reason) + " (" +
+              cbmpc_step_message(controller) + ")";
     }
     results.push_back({{"id", inst.at("id")},
                        {"status", text},

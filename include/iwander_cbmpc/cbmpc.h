@@ -197,6 +197,10 @@ CBMPC_API cbmpc_status cbmpc_step(cbmpc_controller* controller, const cbmpc_step
 CBMPC_API cbmpc_status cbmpc_solve_problem(cbmpc_controller* controller,
                                            const cbmpc_problem* problem);
 
+/** Why the last step or solve braked, or a note on it ("" when there is nothing to say); valid
+ *  until the next call on the handle. Never NULL. */
+CBMPC_API const char* cbmpc_step_message(const cbmpc_controller* controller);
+
 /** The handle's message for its last failed call ("" if the last call succeeded). */
 CBMPC_API const char* cbmpc_last_error(const cbmpc_controller* controller);
 

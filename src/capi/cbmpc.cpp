@@ -433,6 +433,11 @@ cbmpc_status cbmpc_solve_problem(cbmpc_controller* c, const cbmpc_problem* p) {
   });
 }
 
+const char* cbmpc_step_message(const cbmpc_controller* c) {
+  if (c == nullptr) return "controller is NULL";
+  return c->has_result ? c->core.lastResult().message.c_str() : "";
+}
+
 const char* cbmpc_last_error(const cbmpc_controller* c) {
   return c == nullptr ? "controller is NULL" : c->last_error.c_str();
 }

@@ -881,3 +881,17 @@ TEST(CapiIntrusion, MovingAwayFromAPointInsideIsAllowed) {
 }
 
 }  // namespace
+
+// ---- step message -------------------------------------------------------------------------------
+
+TEST(CapiStepMessage, SaysWhyItBrakedAndIsEmptyOtherwise) {
+  EXPECT_STREQ(cbmpc_step_message(nullptr), "controller is NULL");
+  Handle c = create();
+  EXPECT_STREQ(cbmpc_step_message(c.get()), "") << "before any step";
+  const cbmpc_step_input good = stepInput(kPush);
+  ASSERT_EQ(cbmpc_step(c.get(), &good), CBMPC_OK);
+  EXPECT_STREQ(cbmpc_step_message(c.get()), "");
+  const cbmpc_step_input bad = stepInput(kNaN);
+  ASSERT_EQ(cbmpc_step(c.get(), &bad), CBMPC_ERROR_INVALID_INPUT);
+  EXPECT_NE(std::string(cbmpc_step_message(c.get())).find("wrench"), std::string::npos);
+}
