@@ -125,10 +125,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
   else invalid = invalidObstacles(input.obstacles);
 
   if (invalid) {
-    data_.obstacles.clear();
-    data_.barrier_floor.clear();
-    data_.reference.assign(n + 1, State::Zero());
-    brake(FallbackReason::kInvalidInput, previous_input_, previous_input2_);
+    brakeOnInvalidInput(previous_input_, previous_input2_);
   } else {
     admittanceReference(settings_.admittance, input.wrench, input.velocity, settings_.ocp.step_s,
                         n, data_.reference);
@@ -190,10 +187,7 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
     invalid = true;
   }
   if (invalid) {
-    data_.obstacles.clear();
-    data_.barrier_floor.clear();
-    data_.reference.assign(n + 1, State::Zero());
-    brake(FallbackReason::kInvalidInput, u1, u2);
+    brakeOnInvalidInput(u1, u2);
   } else {
     solveAndCheck(warm.empty() ? zero_warm_ : warm, u1, u2);
   }
@@ -258,6 +252,14 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
   result_.max_violation = violation;
   result_.cost = solution_.cost;
   fillGeometry();
+}
+
+void CbmpcController::brakeOnInvalidInput(const Input& previous, const Input& previous2) {
+  // Nothing of the rejected input is kept: the result describes the braking profile alone.
+  data_.obstacles.clear();
+  data_.barrier_floor.clear();
+  data_.reference.assign(settings_.ocp.horizon_steps + 1, State::Zero());
+  brake(FallbackReason::kInvalidInput, previous, previous2);
 }
 
 void CbmpcController::brake(FallbackReason reason, const Input& previous, const Input& previous2) {
