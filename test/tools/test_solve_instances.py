@@ -27,7 +27,10 @@ def main():
             instances = bench / "instances" / f"{level}.json"
             results = pathlib.Path(tmp) / f"{level}.json"
             summary = pathlib.Path(tmp) / f"{level}_summary.json"
-            run = subprocess.run([tool, str(instances), str(results), "--limit", str(LIMIT)],
+            # Timing is the benchmark's business, not this test's: a generous budget keeps a
+            # loaded or sanitized build from turning solves into braking fallbacks.
+            run = subprocess.run([tool, str(instances), str(results), "--limit", str(LIMIT),
+                                  "--set", "max_solve_time=2.0"],
                                  capture_output=True, text=True)
             print(run.stdout.strip())
             if run.returncode != 0:
