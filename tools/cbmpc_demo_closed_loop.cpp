@@ -59,7 +59,7 @@ bool runScenario(const Scenario& s, bool quiet) {
   }
   const auto& last = run.steps.back();
   const bool safe = run.min_clearance >= 0.0;
-  std::printf("summary %s: final pose (%.2f m, %.2f m, %.2f rad), min clearance %.3f m, "
+  std::printf("summary %s: final pose (%.2f m, %.2f m, %.2f rad), min clearance %.3g m, "
               "max slack %.1e, fallbacks %d, solve time p50 %.2f ms p99 %.2f ms max %.2f ms: %s\n",
               s.name.c_str(), last.pose.x(), last.pose.y(), last.pose.z(), run.min_clearance,
               run.max_slack, run.fallbacks, percentile(times, 0.5), percentile(times, 0.99),
