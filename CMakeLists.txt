@@ -42,6 +42,7 @@ add_library(iwander_cbmpc_core
   src/core/cbmpc_controller.cpp
   src/core/variable_admittance.cpp
   src/core/metrics.cpp
+  src/core/input_watchdog.cpp
 )
 add_library(iwander_cbmpc::core ALIAS iwander_cbmpc_core)
 target_include_directories(iwander_cbmpc_core PUBLIC
@@ -58,6 +59,17 @@ target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)
 iwander_warnings(iwander_cbmpc_sim)
 
+# ---- ROS-free scan fusion (PCL voxel binning stays private to its .cpp) ---------------------
+find_package(PCL 1.10 REQUIRED COMPONENTS common filters)
+add_library(iwander_cbmpc_perception src/perception/scan_fusion.cpp)
+add_library(iwander_cbmpc::perception ALIAS iwander_cbmpc_perception)
+target_link_libraries(iwander_cbmpc_perception
+  PUBLIC iwander_cbmpc_core
+  PRIVATE pcl_common pcl_filters)
+set_target_properties(iwander_cbmpc_perception PROPERTIES
+  EXPORT_NAME perception OUTPUT_NAME iwander_cbmpc_perception)
+iwander_warnings(iwander_cbmpc_perception)
+
 # ---- C API ----------------------------------------------------------------------------------
 add_library(iwander_cbmpc_capi SHARED src/capi/cbmpc.cpp)
 add_library(iwander_cbmpc::cbmpc ALIAS iwander_cbmpc_capi)
@@ -73,6 +85,28 @@ target_compile_definitions(iwander_cbmpc_capi PRIVATE CBMPC_BUILDING_LIBRARY
   CBMPC_VERSION_STRING="${PROJECT_VERSION}")
 iwander_warnings(iwander_cbmpc_capi)
 
+# ---- ROS 1 nodes (thin adapters; ROS linked through pkg-config only, see ROS-NOTES.md) -------
+option(IWANDER_BUILD_ROS "Build the ROS 1 nodes" ON)
+if(IWANDER_BUILD_ROS)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ROS REQUIRED IMPORTED_TARGET roscpp tf2_ros sensor_msgs geometry_msgs
+    nav_msgs visualization_msgs diagnostic_updater)
+  # roslaunch and rostest find executables under lib/<pkg> of a prefix holding a .catkin file:
+  # the build tree is laid out like an install space so the tests run from it.
+  set(IWANDER_NODE_DIR ${PROJECT_BINARY_DIR}/lib/iwander_cbmpc)
+  add_executable(cbmpc_controller_node
+    src/ros/controller_node_main.cpp src/ros/controller_node.cpp src/ros/parameter_loader.cpp
+    src/ros/marker_builder.cpp)
+  target_link_libraries(cbmpc_controller_node PRIVATE iwander_cbmpc_core iwander_cbmpc_perception
+    PkgConfig::ROS)
+  set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
+  iwander_warnings(cbmpc_controller_node)
+  file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")
+  install(TARGETS cbmpc_controller_node RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/iwander_cbmpc)
+  install(DIRECTORY launch config rviz DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc
+    PATTERN "README.md" EXCLUDE)
+endif()
+
 # ---- tools and benchmarks -------------------------------------------------------------------
 add_executable(cbmpc_solve_instances tools/cbmpc_solve_instances.cpp)
 target_link_libraries(cbmpc_solve_instances PRIVATE iwander_cbmpc_capi nlohmann_json::nlohmann_json)
@@ -86,13 +120,19 @@ add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
 target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_scaling)
 
+add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
+target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception)
+iwander_warnings(cbmpc_bench_scan_fusion)
+
 # ---- install and export ---------------------------------------------------------------------
-install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_capi EXPORT iwander_cbmpcTargets
+install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iwander_cbmpc_capi
+  EXPORT iwander_cbmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_bench_scaling
+  cbmpc_bench_scan_fusion
   RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/iwander_cbmpc)
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)
 install(EXPORT iwander_cbmpcTargets NAMESPACE iwander_cbmpc::

@@ -22,6 +22,16 @@ iwander_core_test(test_closed_loop)
 target_link_libraries(test_closed_loop PRIVATE iwander_cbmpc_sim)
 iwander_core_test(test_variable_admittance)
 iwander_core_test(test_metrics)
+iwander_core_test(test_input_watchdog)
+
+# Scan fusion: links only the perception library (PCL stays behind it).
+add_executable(test_scan_fusion perception/test_scan_fusion.cpp)
+target_include_directories(test_scan_fusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(test_scan_fusion PRIVATE iwander_cbmpc_perception
+  GTest::gtest GTest::gtest_main)
+iwander_warnings(test_scan_fusion)
+add_test(NAME test_scan_fusion COMMAND test_scan_fusion --gtest_color=no)
+set_tests_properties(test_scan_fusion PROPERTIES LABELS "unit;perception")
 
 # The C API: a C99 consumer (compiled as C), a C++ contract suite, and a ctypes driver.
 add_executable(test_capi_c capi/test_capi_c.c)
@@ -63,3 +73,18 @@ add_test(NAME test_install_consumer
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_install_consumer.sh ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_install_consumer PROPERTIES LABELS "integration")
+
+# rostest suites: the controller node against scripted scans, wrench and TF. rostest starts its
+# own master on a free port, so they run in parallel; the build tree is a workspace for
+# roslaunch (lib/iwander_cbmpc + .catkin), the source tree is the package.
+if(IWANDER_BUILD_ROS)
+  foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
+          bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated)
+    add_test(NAME rostest_${suite}
+      COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
+              --results-base-dir ${PROJECT_BINARY_DIR}/test_results
+              ${CMAKE_CURRENT_SOURCE_DIR}/ros/${suite}.test)
+    set_tests_properties(rostest_${suite} PROPERTIES LABELS "rostest" TIMEOUT 120
+      ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR};ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR};PATH=/usr/bin:$ENV{PATH};ROS_HOME=${PROJECT_BINARY_DIR}/ros_home")
+  endforeach()
+endif()

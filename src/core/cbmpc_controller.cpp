@@ -101,6 +101,17 @@ void CbmpcController::reset() {
   result_.point_count = 0;
 }
 
+void CbmpcController::recordAppliedCommand(const Input& applied) {
+  previous_input2_ = previous_input_;
+  previous_input_ = applied.allFinite() ? applied : Input::Zero();
+  std::fill(warm_.begin(), warm_.end(), Input::Zero());
+}
+
+void CbmpcController::replaceLastCommand(const Input& applied) {
+  previous_input_ = applied.allFinite() ? applied : Input::Zero();
+  std::fill(warm_.begin(), warm_.end(), Input::Zero());
+}
+
 bool CbmpcController::invalidObstacles(const PointList& points) {
   if (static_cast<int>(points.size()) > settings_.ocp.max_obstacles) {
     setMessage("%zu obstacle points, at most ocp.max_obstacles = %d", points.size(),
@@ -219,8 +230,8 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
   Rollout& rollout = solution_.rollout;
   model_.computeRollout(solution_.inputs, rollout);
   const double violation = model_.maxViolation(data_, solution_.inputs, solution_.slack, rollout);
-  const bool settled = solution_.status == SolveStatus::kConverged ||
-                       solution_.status == SolveStatus::kOuterLimit;
+  // Converged, or out of iterations/time with the last exactly feasible plan in hand.
+  const bool settled = solution_.status == SolveStatus::kConverged || solution_.anchor_plan;
   if (!settled) {
     const auto reason = solution_.status == SolveStatus::kTimeLimit
                             ? FallbackReason::kTimeLimit
@@ -244,8 +255,8 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
   result_.outcome =
       result_.max_slack > kSlackInUse ? StepOutcome::kSolvedWithSlack : StepOutcome::kSolved;
   result_.reason = FallbackReason::kNone;
-  if (solution_.status == SolveStatus::kOuterLimit) {
-    setMessage("working set did not settle; feasible plan used");
+  if (solution_.status != SolveStatus::kConverged) {
+    setMessage("%s; last exactly feasible plan used", toString(solution_.status));
   } else {
     result_.message.clear();
   }

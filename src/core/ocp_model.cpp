@@ -106,7 +106,8 @@ double OcpModel::cost(const OcpData& data, const InputSequence& u, const std::ve
   }
 
   if (grad_s) grad_s->assign(n, 0.0);
-  if (!slack.empty()) {
+  // A slack vector is empty (no slack) or has one entry per step; anything else is a bug.
+  if (!slack.empty() && static_cast<int>(slack.size()) == n) {
     for (int k = 0; k < n; ++k) {
       const double s = slack[k];
       j += ocp_.slack_weight_linear * s + ocp_.slack_weight_quadratic * s * s;
@@ -140,6 +141,7 @@ double OcpModel::maxViolation(const OcpData& data, const InputSequence& u,
   for (const Input& uk : u) {
     if (!uk.allFinite()) return inf;
   }
+  if (!slack.empty() && static_cast<int>(slack.size()) != horizon_) return inf;
   for (double s : slack) {
     if (!std::isfinite(s)) return inf;
   }

@@ -152,6 +152,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     sol.status = SolveStatus::kNumericalFailure;
     sol.message.clear();
     sol.used_slack = false;
+    sol.anchor_plan = false;
     sol.evaluations = 0;
     sol.inner_solves = 0;
     sol.max_working_rows = 0;
@@ -177,8 +178,9 @@ class SlsqpOcpSolver final : public OcpSolver {
     initialiseWorkingSet(points);
     anchor_ = inputs_;
     model_.computeRollout(anchor_, anchor_rollout_);
-    if (!(model_.maxViolation(data, anchor_, slack_, anchor_rollout_) <=
-          settings_.feasibility_tolerance)) {
+    anchor_is_plan_ = model_.maxViolation(data, anchor_, slack_, anchor_rollout_) <=
+                      settings_.feasibility_tolerance;
+    if (!anchor_is_plan_) {
       for (auto& u : anchor_) u.setZero();
       model_.computeRollout(anchor_, anchor_rollout_);
     }
@@ -196,7 +198,19 @@ class SlsqpOcpSolver final : public OcpSolver {
       sol.used_slack = false;
       settled = runWorkingSetLoop(sol, /*with_slack=*/false);
     }
-    if (settled) sol.status = SolveStatus::kConverged;
+    sol.anchor_plan = false;
+    if (settled) {
+      sol.status = SolveStatus::kConverged;
+    } else if (anchor_is_plan_ && (sol.status == SolveStatus::kOuterLimit ||
+                                   sol.status == SolveStatus::kTimeLimit)) {
+      // Out of iterations or time: the last plan that passed the exact check (a solved iterate,
+      // or the shifted previous plan) is smooth and safe; better than braking blindly.
+      inputs_ = anchor_;
+      std::fill(slack_.begin(), slack_.end(), 0.0);
+      sol.used_slack = false;
+      sol.anchor_plan = true;
+      sol.message += "; last exactly feasible plan returned";
+    }
     finish(sol, inputs_);
   }
 
@@ -523,9 +537,10 @@ class SlsqpOcpSolver final : public OcpSolver {
       }
       const bool exactly_feasible =
           model_.maxViolation(*data_, inputs_, slack_, rollout_) <= settings_.feasibility_tolerance;
-      if (exactly_feasible) {
+      if (exactly_feasible && !with_slack) {
         anchor_ = inputs_;
         anchor_rollout_ = rollout_;
+        anchor_is_plan_ = true;
       }
 
       // Every exact row at the new plan; a point with a violated row brings all of its
@@ -726,6 +741,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   // sees the wall behind it) describe the wrong side of the point.
   InputSequence anchor_;
   Rollout anchor_rollout_;
+  bool anchor_is_plan_ = false;  // false: the anchor is u = 0 put in for want of a plan
   Rollout rollout_;
   InputSequence grad_u_;
   std::vector<double> grad_s_;

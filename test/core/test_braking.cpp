@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -194,6 +195,53 @@ TEST(Braking, EverySpeedUpToTheInputLimit) {
     }
   }
   EXPECT_EQ(failing, 0) << "of 100 speeds" << firstFew(found);
+}
+
+// Whether a channel moving at `speed` with running acceleration `a` (along the motion) can
+// still stop within the jerk limit at all. Releasing a braking a < 0 at once, a + da,
+// a + 2 da, ..., still sheds T sum_{i>=1} (|a| - i da)^+; a history braking so hard that the
+// remaining speed is less than that cannot be stopped by ANY profile without a jerk breach,
+// so the contract is only asked of recoverable histories.
+static bool recoverable(double speed, double a, double da) {
+  double loss = 0.0;
+  for (double r = -a - da; r > 0.0; r -= da) loss += r * kStep;
+  return speed >= loss + 1e-9;
+}
+
+TEST(Braking, RandomHistoriesOnEveryChannel) {
+  // Speeds up to 1.5 (m/s or rad/s) either way and any admissible running acceleration: the
+  // discretisation of the stop must not depend on hand-picked numbers.
+  const BrakingSettings b;
+  std::mt19937 rng(2024u);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<std::string> found;
+  int failing = 0;
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Input previous;
+    Input previous2;
+    for (int d = 0; d < 3; ++d) {
+      previous[d] = 1.5 * uni(rng);
+      previous2[d] = previous[d] - b.deceleration[d] * uni(rng) * kStep;
+    }
+    const std::vector<Input> u = simulate(b, previous, previous2);
+    for (int d = 0; d < 3; ++d) {
+      const double dir = previous[d] > 0.0 ? 1.0 : -1.0;
+      const double a = dir * (previous[d] - previous2[d]) / kStep;
+      if (!recoverable(std::abs(previous[d]), a, b.jerk[d] * kStep)) continue;
+      ++checked;
+      const auto breach = breaches(b, u, d);
+      if (!breach.empty()) {
+        ++failing;
+        std::ostringstream os;
+        os.precision(17);
+        os << "u_-1 = " << previous[d] << ", u_-2 = " << previous2[d] << ": " << breach.front();
+        found.push_back(os.str());
+      }
+    }
+  }
+  EXPECT_GT(checked, 850);  // only a few slow, hard-braking histories are unrecoverable
+  EXPECT_EQ(failing, 0) << "of " << checked << " channel profiles" << firstFew(found);
 }
 
 // ---- stopping time ----------------------------------------------------------------------------

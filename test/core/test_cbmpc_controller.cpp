@@ -290,3 +290,50 @@ TEST(CbmpcController, DefaultSlackStaysZeroAgainstAWall) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CbmpcController, AppliedCommandsOverrideTheHistory) {
+  CbmpcController c{relaxedSettings()};
+  driveForward(c, 5);
+  const Input last = c.previousCommand();
+  ASSERT_GT(last.x(), 0.05);
+  c.replaceLastCommand(Input(0.01, 0.0, 0.0));
+  EXPECT_EQ(c.previousCommand(), Input(0.01, 0.0, 0.0));
+  c.recordAppliedCommand(Input::Zero());
+  EXPECT_EQ(c.previousCommand(), Input::Zero());
+  // The jerk term now starts from the recorded history: from (0, 0.01) the next command stays
+  // far below the speed the walker had before.
+  StepInput in = forwardPush(30.0);
+  EXPECT_LT(c.step(in).command.x(), last.x());
+  c.recordAppliedCommand(Input::Constant(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_EQ(c.previousCommand(), Input::Zero());
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CbmpcController, OutOfTimeUsesTheLastExactlyFeasiblePlan) {
+  // A budget too small for any SLSQP run: the shifted previous plan (the warm start), checked
+  // exactly, is commanded instead of braking; an infeasible warm start still brakes.
+  CbmpcSettings s;
+  s.solver.max_solve_time_s = 1e-9;
+  CbmpcController c(s);
+  OcpData data;
+  admittanceReference(s.admittance, Wrench(20.0, 0.0, 0.0), Input::Zero(), 0.1, 20, data.reference);
+  data.obstacles.emplace_back(3.0, 0.0);
+  const InputSequence gentle(20, Input(0.2, 0.0, 0.0));  // far from the point: feasible
+  const StepResult& ok = c.solve(data, gentle);
+  EXPECT_EQ(ok.outcome, StepOutcome::kSolved);
+  EXPECT_EQ(ok.command, Input(0.2, 0.0, 0.0));
+  EXPECT_NE(ok.message.find("last exactly feasible plan"), std::string::npos);
+
+  data.obstacles[0] = Point2(0.5, 0.0);                  // 5 cm ahead: 1 m/s crosses it
+  const InputSequence reckless(20, Input(1.0, 0.0, 0.0));
+  const StepResult& braked = c.solve(data, reckless);
+  EXPECT_EQ(braked.outcome, StepOutcome::kFallback);
+  EXPECT_EQ(braked.reason, FallbackReason::kTimeLimit);
+}
+
+}  // namespace

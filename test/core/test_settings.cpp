@@ -114,6 +114,13 @@ static std::vector<Mutation> invalidMutations() {
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);
   addDouble(m, "solver.feasibility_tolerance",
             field(&S::solver, &SolverSettings::feasibility_tolerance), pos);
+  // The back-off is a margin of m/s on each row; beyond 0.1 m/s it would visibly slow the walker.
+  addDouble(m, "solver.constraint_backoff",
+            field(&S::solver, &SolverSettings::constraint_backoff), nonneg);
+  for (double v : {0.5, 0.1 + 1e-9, 10.0}) {
+    m.push_back({"solver.constraint_backoff", std::to_string(v),
+                 [v](CbmpcSettings& s) { s.solver.constraint_backoff = v; }});
+  }
   addDouble(m, "solver.relative_cost_tolerance",
             field(&S::solver, &SolverSettings::relative_cost_tolerance), pos);
   addInt(m, "solver.max_inner_iterations",
@@ -188,6 +195,9 @@ TEST(Settings, BoundaryValuesThatAreValid) {
   s.solver.working_set_margin = 0.0;     // only violated rows enter the working set
   s.solver.bound_activation_ratio = 1.0;
   s.ocp.horizon_steps = 2;
+  s.solver.constraint_backoff = 0.0;     // plain NLopt tolerance
+  EXPECT_TRUE(s.validate().empty()) << keysOf(s.validate());
+  s.solver.constraint_backoff = 0.1;
   EXPECT_TRUE(s.validate().empty()) << keysOf(s.validate());
 }
 

@@ -88,6 +88,14 @@ class CbmpcController {
   /// Forgets the history and the warm start (the walker is at rest).
   void reset();
 
+  /// A period in which step() was not called (a supervisor braked): `applied` joins the history
+  /// (u_{-1}, u_{-2}) as the command the motors got, and the warm start is dropped.
+  void recordAppliedCommand(const Input& applied);
+
+  /// The command of the last step() was changed before it reached the motors (a supervisor
+  /// limited it): the history holds `applied` instead, and the warm start is dropped.
+  void replaceLastCommand(const Input& applied);
+
   const StepResult& lastResult() const { return result_; }
   const Input& previousCommand() const { return previous_input_; }
 

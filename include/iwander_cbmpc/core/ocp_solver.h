@@ -29,6 +29,9 @@ struct OcpSolution {
   double cost = 0.0;           ///< J(u, s)
   double max_violation = 0.0;  ///< exact violation (OcpModel::maxViolation)
   bool used_slack = false;     ///< the slack formulation was solved
+  /// Not settled (kOuterLimit, kTimeLimit), but `inputs` is the last plan that passed the exact
+  /// check: a solved iterate or the shifted previous plan, never u = 0 put in for want of one.
+  bool anchor_plan = false;
   int evaluations = 0;         ///< SLSQP objective evaluations, all inner solves
   int inner_solves = 0;        ///< SLSQP runs (outer working-set iterations)
   int max_working_rows = 0;    ///< most CBF rows handed to one SLSQP run

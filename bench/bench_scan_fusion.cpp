@@ -1,0 +1,157 @@
+// cbmpc_bench_scan_fusion [--iterations N]
+//
+// Time of one control period of the scan fusion: clear(), addScan() for both LiDARs, obstacles().
+// The scans are the paper's setup (front-right and rear-left corners, 1081 beams of 0.25 deg
+// over -90 .. +180 deg, 5 m) ray-cast once in a corridor 1.3 m wide with a doorway, a box in the
+// way and an open end (+Inf beams), with NaN beams (a dark patch and scattered dropouts) and a
+// few -Inf beams. Prints median, p90, p99 and max [ms] over N iterations (default 5000) after
+// 200 warm-up iterations, single threaded: wall-clock time (what the control period sees) and
+// this thread's CPU time (the same without the time the scheduler gave to other processes, so a
+// tail caused by a loaded machine can be told from one caused by the fusion).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <limits>
+#include <vector>
+
+#include "iwander_cbmpc/core/footprint_cbf.h"
+#include "iwander_cbmpc/perception/scan_fusion.h"
+
+namespace {
+
+using namespace iwander_cbmpc;
+using perception::LaserScan;
+using perception::MountPose;
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Segment {
+  Point2 a, b;
+};
+
+// Distance along the unit ray (origin o, direction d) to the nearest segment; +Inf if none.
+double rayCast(const Point2& o, const Point2& d, const std::vector<Segment>& world) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Segment& s : world) {
+    const Point2 e = s.b - s.a;
+    const double denom = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(denom) < 1e-12) continue;  // parallel
+    const Point2 w = s.a - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / denom;  // along the ray
+    const double u = (w.x() * d.y() - w.y() * d.x()) / denom;  // along the segment
+    if (t > 0.0 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
+  }
+  return best;
+}
+
+LaserScan castScan(const MountPose& mount, const std::vector<Segment>& world, int seed) {
+  LaserScan scan;
+  scan.angle_min = -kPi / 2;
+  scan.angle_max = kPi;
+  scan.angle_increment = 0.25 * kPi / 180.0;
+  scan.range_min = 0.02;
+  scan.range_max = 5.0;
+  scan.scan_time = 0.025;
+  scan.time_increment = scan.scan_time / 1440.0;
+  scan.stamp_s = 1234.5;
+  const int beams = 1081;
+  scan.ranges.resize(beams);
+  scan.intensities.assign(beams, 1000.0f);
+  const Point2 origin(mount.x, mount.y);
+  for (int i = 0; i < beams; ++i) {
+    const double angle = mount.yaw + scan.angle_min + i * scan.angle_increment;
+    const double r = rayCast(origin, Point2(std::cos(angle), std::sin(angle)), world);
+    scan.ranges[i] = r > scan.range_max ? std::numeric_limits<float>::infinity()
+                                        : static_cast<float>(r);
+    const bool dark_patch = i >= 400 + seed && i < 430 + seed;
+    const bool dropout = (i + seed) % 53 == 0;
+    if (dark_patch || dropout) scan.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+    if (i == 700 + seed || i == 701 + seed || i == 900) {
+      scan.ranges[i] = -std::numeric_limits<float>::infinity();
+    }
+  }
+  return scan;
+}
+
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.999999)];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int iterations = 5000;
+  if (argc > 2 && std::strcmp(argv[1], "--iterations") == 0) iterations = std::atoi(argv[2]);
+  if (iterations < 1) {
+    std::fprintf(stderr, "usage: cbmpc_bench_scan_fusion [--iterations N>0]\n");
+    return 2;
+  }
+  // Walker at the origin facing +x. Corridor walls at y = +-0.65 from x = -2.5 to 8 (the far
+  // end is beyond 5 m: no return), a doorway in the left wall, a box in the way on the right.
+  const std::vector<Segment> world = {
+      {Point2(-2.5, -0.65), Point2(8.0, -0.65)},  {Point2(-2.5, 0.65), Point2(1.5, 0.65)},
+      {Point2(2.5, 0.65), Point2(8.0, 0.65)},     {Point2(-2.5, -0.65), Point2(-2.5, 0.65)},
+      {Point2(2.0, -0.65), Point2(2.0, -0.25)},   {Point2(2.0, -0.25), Point2(2.4, -0.25)},
+      {Point2(2.4, -0.25), Point2(2.4, -0.65)},
+  };
+  const MountPose front_right{0.45, -0.40, 0.30, -kPi / 2};
+  const MountPose rear_left{-0.45, 0.40, 0.30, kPi / 2};
+  const LaserScan front = castScan(front_right, world, 0);
+  const LaserScan rear = castScan(rear_left, world, 17);
+
+  perception::FusionSettings settings;
+  // The frame struts next to each sensor, as the node configures them.
+  settings.self_hit_boxes.push_back({{0.35, -0.45, 0.0}, {0.50, -0.30, 1.2}});
+  settings.self_hit_boxes.push_back({{-0.50, 0.30, 0.0}, {-0.35, 0.45, 1.2}});
+  perception::ScanFusion fusion(settings);
+
+  std::vector<double> ms, cpu_ms;
+  ms.reserve(static_cast<std::size_t>(iterations));
+  cpu_ms.reserve(static_cast<std::size_t>(iterations));
+  double sink = 0.0;
+  const int warm_up = 200;
+  for (int k = 0; k < warm_up + iterations; ++k) {
+    const double cpu_start = threadCpuMs();
+    const auto start = std::chrono::steady_clock::now();
+    fusion.clear();
+    const auto e1 = fusion.addScan(front, front_right);
+    const auto e2 = fusion.addScan(rear, rear_left);
+    const PointList& obstacles = fusion.obstacles();
+    const auto stop = std::chrono::steady_clock::now();
+    const double cpu_stop = threadCpuMs();
+    if (e1 != perception::ScanError::kOk || e2 != perception::ScanError::kOk) {
+      std::fprintf(stderr, "scan rejected: %s / %s\n", toString(e1), toString(e2));
+      return 1;
+    }
+    sink += obstacles.empty() ? 0.0 : obstacles[0].x();
+    if (k >= warm_up) {
+      ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
+      cpu_ms.push_back(cpu_stop - cpu_start);
+    }
+  }
+  const auto& c = fusion.counters();
+  std::printf("scan fusion: 2 scans x 1081 beams, %zu fused points, %zu obstacles "
+              "(nearest %.3f m), per scan %llu NaN / %llu +Inf / %llu -Inf beams\n",
+              fusion.fused().size(), fusion.obstacles().size(),
+              FootprintCbf(settings.footprint).clearance(fusion.obstacles().front()),
+              static_cast<unsigned long long>(c.invalid / c.scans_accepted),
+              static_cast<unsigned long long>(c.no_return / c.scans_accepted),
+              static_cast<unsigned long long>(c.too_close / c.scans_accepted));
+  std::printf("iterations %d  wall: median %.4f  p90 %.4f  p99 %.4f  max %.4f ms\n", iterations,
+              percentile(ms, 0.5), percentile(ms, 0.9), percentile(ms, 0.99), percentile(ms, 1.0));
+  std::printf("iterations %d  cpu:  median %.4f  p90 %.4f  p99 %.4f  max %.4f ms  (sink %.1f)\n",
+              iterations, percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.9),
+              percentile(cpu_ms, 0.99), percentile(cpu_ms, 1.0), sink);
+  return 0;
+}

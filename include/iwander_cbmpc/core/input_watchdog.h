@@ -1,0 +1,85 @@
+// Input supervision: every stale, missing or implausible input maps to one named safety action,
+// decided here and nowhere else. ROS-free: the node measures ages on the steady clock and hands
+// them over; the decision and its reason come back.
+//
+//   situation                                   action    what the walker does
+//   not armed (bad parameters, not configured)  kStop     zero command
+//   TF of a mount or the FT sensor missing       kBrake    braking profile (core/braking.h)
+//   a stamp from the future                      kBrake
+//   wrench stale or never received               kBrake    the user's intention is unknown
+//   both LiDARs stale                            kBrake    the surroundings are unknown
+//   one LiDAR stale                              kDegrade  CB-MPC runs on the other LiDAR's points;
+//                                                          planar motion toward the sector that only
+//                                                          the lost LiDAR covers is braked
+//   everything fresh                             kNormal
+// The controller's own fallback (solver failure, invalid numbers) brakes as well; the node
+// reports it next to this decision.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/types.h"
+
+namespace iwander_cbmpc {
+
+constexpr int kLidarCount = 2;  ///< 0: front-right, 1: rear-left (paper Sec. II-A)
+
+struct WatchdogSettings {
+  /// A scan older than this is stale [s]: 4 periods of the 40 Hz LiDARs.
+  double scan_timeout_s = 0.1;
+  /// A wrench older than this is stale [s]: 2 control periods.
+  double wrench_timeout_s = 0.2;
+  /// A stamp more than this ahead of the node's clock is from the future [s].
+  double future_tolerance_s = 0.05;
+
+  std::vector<SettingsViolation> validate() const;
+};
+
+enum class SafetyAction { kNormal, kDegrade, kBrake, kStop };
+const char* toString(SafetyAction action);
+
+/// What the node knows about its inputs at the start of a control period. Ages are measured on
+/// the steady clock from the receipt of the last message; +infinity when none was received.
+struct InputHealth {
+  bool armed = false;
+  std::string not_armed_reason;
+  std::array<double, kLidarCount> scan_age_s{};
+  double wrench_age_s = 0.0;
+  bool tf_available = false;
+  /// Header stamp minus the node's ROS time, largest over the inputs in use [s].
+  double max_stamp_lead_s = 0.0;
+};
+
+struct SafetyDecision {
+  SafetyAction action = SafetyAction::kStop;
+  std::string reason;
+  /// In kDegrade: the LiDAR that was lost (its exclusive sector is blocked); -1 otherwise.
+  int lost_lidar = -1;
+};
+
+SafetyDecision decideSafetyAction(const WatchdogSettings& settings, const InputHealth& health);
+
+/// Directions (base frame, from the footprint centre) that only one LiDAR covers, on a 1 degree
+/// grid, from the mounts and the field of view each LiDAR has in its own frame.
+class SectorCoverage {
+ public:
+  /// mount_yaw: sensor x axis in the base frame [rad]; fov_min/max: the field of view in the
+  /// sensor frame [rad] (paper: -pi/2 .. +pi).
+  SectorCoverage(const std::array<double, kLidarCount>& mount_yaw, double fov_min, double fov_max);
+
+  /// True if direction `angle` [rad, base frame] is seen by `lidar` and not by the other.
+  bool onlyCoveredBy(int lidar, double angle) const;
+
+  /// The command with its planar part braked if it points into the sector that only the lost
+  /// LiDAR covers: the planar velocity is replaced by `braked_planar` (the braking profile's
+  /// planar components); yaw is kept.
+  Input limit(const Input& command, const Eigen::Vector2d& braked_planar, int lost_lidar) const;
+
+ private:
+  std::array<std::array<bool, 360>, kLidarCount> covered_{};
+};
+
+}  // namespace iwander_cbmpc

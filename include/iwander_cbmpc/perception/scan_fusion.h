@@ -1,0 +1,205 @@
+// Fusion of the walker's 2D LiDAR scans into the few obstacle points the CB-MPC sees (paper
+// Sec. II-A: two LiDARs, points kept at least 0.10 m apart, the N_obs points nearest to the
+// footprint). ROS-free: the ROS node converts sensor_msgs/LaserScan and the tf2 mount into the
+// plain structs below.
+//
+// Frames and units: SI throughout (m, rad, s). A beam i of a scan has the angle
+//   alpha_i = angle_min + i angle_increment
+// in the sensor frame (x forward, z up, REP 103) and projects to the base frame (centre of the
+// footprint, the frame of core/footprint_cbf.h) through the mount:
+//   p = (m_x, m_y) + R(yaw) r (cos alpha_i, sin alpha_i),   z = m_z.
+// The scan plane is taken as horizontal (the mounts only yaw); all fused points are planar.
+//
+// Range semantics, REP 117 (ROS-NOTES "Data semantics that matter for safety"):
+//   NaN                         invalid measurement: dropped
+//   +Inf                        no return within range: dropped
+//   -Inf                        "too close to measure": an obstacle AT range_min, KEPT. The usual
+//                               range_min <= r <= range_max filter drops it and with it the
+//                               nearest obstacle. (Dropped only if range_min > max_range.)
+//   finite, outside [range_min, min(range_max, max_range)]: dropped
+// A malformed scan is rejected whole (never partly used) and counted under its ScanError.
+//
+// Thinning keeps real measured points, never voxel centroids: a centroid can sit up to half a
+// voxel farther from the robot than the surface it stands for and so hides proximity. Per voxel
+// the point nearest to the footprint is kept; then, in order of increasing clearance, a point is
+// kept only if it is at least voxel_size from every point kept before it. Every kept pair is
+// therefore >= voxel_size apart and the point nearest to the footprint is always kept, unmoved.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/types.h"
+
+namespace iwander_cbmpc {
+namespace perception {
+
+/// sensor_msgs/LaserScan as plain data.
+struct LaserScan {
+  double angle_min = 0.0;        ///< angle of beam 0 [rad], sensor frame
+  double angle_max = 0.0;        ///< angle of the last beam [rad]
+  double angle_increment = 0.0;  ///< between beams [rad], must be > 0
+  double time_increment = 0.0;   ///< between beams [s] (not used: no deskewing, see below)
+  double scan_time = 0.0;        ///< between scans [s] (not used)
+  double range_min = 0.0;        ///< [m]
+  double range_max = 0.0;        ///< [m]
+  std::vector<float> ranges;       ///< [m], REP 117 semantics (see the file comment)
+  std::vector<float> intensities;  ///< empty, or one per range (only its size is checked)
+  double stamp_s = 0.0;          ///< acquisition time [s]
+};
+
+/// The sensor frame in the base frame [m, m, m, rad]. The paper's walker: front-right and
+/// rear-left corners, 0.30 m high, yaw -pi/2 and +pi/2 so that each LiDAR's 270 deg field
+/// (-90 .. +180 deg of its own frame) looks away from the frame.
+struct MountPose {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+  double yaw = 0.0;
+};
+
+/// An axis-aligned box in the base frame; points inside (bounds included) are the walker's own
+/// frame struts or the user's legs, not obstacles. Bounds may be infinite (e.g. all heights).
+struct SelfHitBox {
+  Eigen::Vector3d min{0.0, 0.0, 0.0};  ///< [m]
+  Eigen::Vector3d max{0.0, 0.0, 0.0};  ///< [m]
+};
+
+struct FusionSettings {
+  /// Voxel edge and minimum distance between kept points [m] (paper: points >= 0.10 m apart).
+  double voxel_size = 0.10;
+  /// Points handed to the controller, N_obs (paper Sec. II-A; = ocp.max_obstacles).
+  int max_points = 20;
+  /// The footprint the points are ranked by (clearance, core/footprint_cbf.h).
+  FootprintSettings footprint;
+  /// Removed before thinning. Default none: the node configures the struts and the legs region.
+  std::vector<SelfHitBox> self_hit_boxes;
+  /// Returns beyond this range are dropped whatever range_max the sensor claims [m]. Not in the
+  /// paper: its LiDARs reach 5 m, far more than a 2 s horizon at 1 m/s can bind.
+  double max_range = 5.0;
+  /// A mount farther than this from the base origin is rejected as a tf error [m]; together with
+  /// max_range it bounds the voxel grid. Not in the paper: the walker's corners are 0.6 m away.
+  double max_mount_offset = 2.0;
+
+  /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]").
+  std::vector<SettingsViolation> validate() const;
+};
+
+/// Why addScan() rejected a scan. Checks run in this order; the first failing one is reported.
+enum class ScanError : int {
+  kOk = 0,                  ///< accepted
+  kNonFiniteField,          ///< angle_min, angle_max, range_min, range_max or stamp_s not finite
+  kBadAngleIncrement,       ///< angle_increment <= 0 or not finite
+  kBadRangeLimits,          ///< range_min < 0 or range_min > range_max
+  kEmptyRanges,             ///< no beam
+  kRangeCountMismatch,      ///< ranges.size() differs by more than 1 from the angles' count
+  kIntensityCountMismatch,  ///< intensities non-empty and of another size than ranges
+  kInvalidMount,            ///< mount not finite or farther than max_mount_offset
+};
+constexpr int kScanErrorCount = 8;
+
+const char* toString(ScanError error);
+
+/// Beams a scan's angles describe: floor((angle_max - angle_min) / angle_increment + 0.5) + 1.
+/// Only meaningful for finite angles and angle_increment > 0.
+double expectedBeamCount(const LaserScan& scan);
+
+/// Cumulative since construction or resetCounters(); clear() does not touch them.
+struct FusionCounters {
+  std::uint64_t scans_accepted = 0;
+  std::array<std::uint64_t, kScanErrorCount> scans_rejected{};  ///< by ScanError; [kOk] stays 0
+  std::uint64_t beams = 0;         ///< beams of accepted scans
+  std::uint64_t invalid = 0;       ///< NaN beams
+  std::uint64_t no_return = 0;     ///< +Inf beams
+  std::uint64_t too_close = 0;     ///< -Inf beams kept as a point at range_min
+  std::uint64_t out_of_range = 0;  ///< finite beams outside the limits (-Inf: see file comment)
+  std::uint64_t self_hits = 0;     ///< points inside a self-hit box
+  std::uint64_t points_in = 0;     ///< points that entered thinning
+  std::uint64_t points_out = 0;    ///< points returned by obstacles()
+
+  std::uint64_t scansRejected() const;
+};
+
+/// Fuses the scans of one control period. Typical cycle: clear(); addScan() per LiDAR (with
+/// its mount from tf); obstacles(). Not thread-safe. Buffers are sized in the constructor for
+/// two 2048-beam scans; they grow once if more arrive and keep their capacity across clear().
+/// The PCL voxel binning allocates inside PCL on each obstacles() run.
+///
+/// Not done: deskewing (time_increment). At 40 Hz a scan spans 25 ms: 2.5 cm of travel at
+/// 1 m/s, a quarter of the point spacing.
+class ScanFusion {
+ public:
+  /// Throws std::invalid_argument with describe(settings.validate()) on invalid settings.
+  explicit ScanFusion(const FusionSettings& settings);
+  ~ScanFusion();
+  /// A moved-from ScanFusion may only be destroyed or assigned to.
+  ScanFusion(ScanFusion&&) noexcept;
+  ScanFusion& operator=(ScanFusion&&) noexcept;
+  ScanFusion(const ScanFusion&) = delete;
+  ScanFusion& operator=(const ScanFusion&) = delete;
+
+  const FusionSettings& settings() const { return settings_; }
+
+  /// Validates the scan and the mount, then projects every usable beam into the base frame and
+  /// drops self hits. A rejected scan adds no point. Never throws (beyond bad_alloc).
+  ScanError addScan(const LaserScan& scan, const MountPose& mount);
+
+  /// Forgets the points of this period (not the counters).
+  void clear();
+
+  /// The at most max_points thinned points nearest to the footprint, nearest first, base frame
+  /// [m]. Thinning runs here, and only when points were added since the last call.
+  const PointList& obstacles();
+
+  /// Every point that entered thinning (valid, self hits removed), base frame [m]: for RViz.
+  const PointList& fused() const { return fused_; }
+
+  /// Oldest stamp among the scans accepted since clear() [s]; NaN when there is none. The
+  /// obstacle set is as old as its oldest scan.
+  double oldestStamp() const { return oldest_stamp_s_; }
+  int scansSinceClear() const { return scans_since_clear_; }
+
+  const FusionCounters& counters() const { return counters_; }
+  void resetCounters() { counters_ = FusionCounters(); }
+
+ private:
+  class VoxelBinner;  // the PCL part, kept out of this header
+
+  /// (cos, sin) of every beam angle of one scan geometry, sensor frame: both LiDARs of a walker
+  /// share one geometry, so the trigonometry runs once, not per scan.
+  struct BeamDirections {
+    double angle_min = 0.0;
+    double angle_increment = 0.0;
+    std::vector<Eigen::Vector2d> cos_sin;
+  };
+
+  ScanError check(const LaserScan& scan, const MountPose& mount) const;
+  const std::vector<Eigen::Vector2d>& beamDirections(const LaserScan& scan);
+  bool isSelfHit(const Eigen::Vector3d& p) const;
+  /// sign(c) c^2 for the clearance c of FootprintCbf::clearance: the same order, and no hypot
+  /// (which took a fifth of the fusion time).
+  double clearanceRank(const Point2& p) const;
+  void thin();
+
+  FusionSettings settings_;
+  std::unique_ptr<VoxelBinner> binner_;
+  std::array<BeamDirections, 2> beam_directions_;
+  std::size_t next_beam_directions_ = 0;  ///< slot replaced by the next new scan geometry
+  PointList fused_;
+  std::vector<double> rank_;  ///< clearanceRank(fused_[i]) [m^2]
+  std::vector<int> voxel_of_point_;
+  std::vector<int> nearest_in_voxel_;  ///< index into fused_ per voxel
+  std::vector<std::pair<double, int>> candidates_;  ///< (rank, index into fused_)
+  PointList obstacles_;
+  bool thinned_ = true;
+  double oldest_stamp_s_;
+  int scans_since_clear_ = 0;
+  FusionCounters counters_;
+};
+
+}  // namespace perception
+}  // namespace iwander_cbmpc

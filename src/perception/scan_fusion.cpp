@@ -1,0 +1,336 @@
+#include "iwander_cbmpc/perception/scan_fusion.h"
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace iwander_cbmpc {
+namespace perception {
+namespace {
+
+// Two 2048-beam scans: the largest LiDARs a walker carries (the paper's give 1081 beams).
+constexpr std::size_t kInitialPointCapacity = 2 * 2048;
+// PCL's leaf layout holds one int per voxel of the cloud's bounding box; 4 Mi voxels (16 MiB)
+// bounds it for the worst cloud the validated settings allow.
+constexpr double kMaxVoxelCount = 4194304.0;
+constexpr int kMaxPointsLimit = 10000;
+
+void addViolation(std::vector<SettingsViolation>& out, const std::string& key, double value,
+                  const std::string& why) {
+  std::ostringstream os;
+  os << "is " << value << ", " << why;
+  out.push_back({key, os.str()});
+}
+
+// NaN fails every comparison, so each check is written as "holds", not "fails".
+void checkPositive(std::vector<SettingsViolation>& out, const std::string& key, double v) {
+  if (!(std::isfinite(v) && v > 0.0)) addViolation(out, key, v, "must be finite and > 0 [m]");
+}
+
+}  // namespace
+
+const char* toString(ScanError error) {
+  switch (error) {
+    case ScanError::kOk: return "ok";
+    case ScanError::kNonFiniteField: return "non-finite angle, range limit or stamp";
+    case ScanError::kBadAngleIncrement: return "angle_increment not finite and > 0";
+    case ScanError::kBadRangeLimits: return "range_min < 0 or range_min > range_max";
+    case ScanError::kEmptyRanges: return "no ranges";
+    case ScanError::kRangeCountMismatch: return "ranges count does not match the angles";
+    case ScanError::kIntensityCountMismatch: return "intensities count differs from ranges";
+    case ScanError::kInvalidMount: return "mount pose not finite or too far from the base";
+  }
+  return "unknown scan error";
+}
+
+double expectedBeamCount(const LaserScan& scan) {
+  return std::floor((scan.angle_max - scan.angle_min) / scan.angle_increment + 0.5) + 1.0;
+}
+
+std::uint64_t FusionCounters::scansRejected() const {
+  std::uint64_t total = 0;
+  for (const auto n : scans_rejected) total += n;
+  return total;
+}
+
+std::vector<SettingsViolation> FusionSettings::validate() const {
+  std::vector<SettingsViolation> out;
+  checkPositive(out, "voxel_size", voxel_size);
+  if (max_points < 1 || max_points > kMaxPointsLimit) {
+    addViolation(out, "max_points", max_points,
+                 "must be in [1, " + std::to_string(kMaxPointsLimit) + "]");
+  }
+  checkPositive(out, "footprint.half_length", footprint.half_length);
+  checkPositive(out, "footprint.half_width", footprint.half_width);
+  checkPositive(out, "max_range", max_range);
+  if (!(std::isfinite(max_mount_offset) && max_mount_offset >= 0.0)) {
+    addViolation(out, "max_mount_offset", max_mount_offset, "must be finite and >= 0 [m]");
+  }
+  for (std::size_t b = 0; b < self_hit_boxes.size(); ++b) {
+    const SelfHitBox& box = self_hit_boxes[b];
+    const std::string prefix = "self_hit_boxes[" + std::to_string(b) + "].";
+    for (int d = 0; d < 3; ++d) {
+      const std::string axis = "[" + std::to_string(d) + "]";
+      if (std::isnan(box.min[d])) addViolation(out, prefix + "min" + axis, box.min[d], "is NaN");
+      if (std::isnan(box.max[d])) addViolation(out, prefix + "max" + axis, box.max[d], "is NaN");
+      if (box.min[d] > box.max[d]) {
+        addViolation(out, prefix + "max" + axis, box.max[d], "must be >= min" + axis + " [m]");
+      }
+    }
+  }
+  if (out.empty()) {
+    // Every fused point lies within max_range + max_mount_offset of the base origin.
+    const double side = std::ceil(2.0 * (max_range + max_mount_offset) / voxel_size) + 1.0;
+    if (side * side > kMaxVoxelCount) {
+      std::ostringstream why;
+      why << "too small for max_range + max_mount_offset: up to " << side * side
+          << " voxels, more than " << kMaxVoxelCount;
+      addViolation(out, "voxel_size", voxel_size, why.str());
+    }
+  }
+  return out;
+}
+
+// Bins points with pcl::VoxelGrid and reports, per point, the index of its voxel. The
+// centroids PCL computes on the way are discarded (see the header: they hide proximity).
+class ScanFusion::VoxelBinner {
+ public:
+  VoxelBinner(double voxel_size, std::size_t capacity)
+      : cloud_(new pcl::PointCloud<pcl::PointXYZ>), centroids_(new pcl::PointCloud<pcl::PointXYZ>) {
+    const auto leaf = static_cast<float>(voxel_size);
+    grid_.setLeafSize(leaf, leaf, leaf);
+    grid_.setSaveLeafLayout(true);  // needed for getCentroidIndex()
+    grid_.setDownsampleAllData(false);
+    cloud_->reserve(capacity);
+    centroids_->reserve(capacity);
+  }
+
+  // Fills voxel_of[i] in [0, voxel count) for points[i]; returns the voxel count.
+  int bin(const PointList& points, std::vector<int>& voxel_of) {
+    cloud_->resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      // z = 0 for every point: the scans are planar and both LiDARs' points share one map, so
+      // the bins must be 2D even when the mounts differ in height.
+      (*cloud_)[i] = pcl::PointXYZ(static_cast<float>(points[i].x()),
+                                   static_cast<float>(points[i].y()), 0.0f);
+    }
+    cloud_->is_dense = true;  // only finite points are ever added: PCL may skip its own check
+    grid_.setInputCloud(cloud_);
+    grid_.filter(*centroids_);
+    voxel_of.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      voxel_of[i] = grid_.getCentroidIndex((*cloud_)[i]);
+    }
+    return static_cast<int>(centroids_->size());
+  }
+
+ private:
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr centroids_;
+  pcl::VoxelGrid<pcl::PointXYZ> grid_;
+};
+
+ScanFusion::ScanFusion(const FusionSettings& settings)
+    : settings_(settings),
+      oldest_stamp_s_(std::numeric_limits<double>::quiet_NaN()) {
+  const auto violations = settings.validate();
+  if (!violations.empty()) {
+    throw std::invalid_argument("invalid fusion settings: " + describe(violations));
+  }
+  binner_ = std::make_unique<VoxelBinner>(settings.voxel_size, kInitialPointCapacity);
+  fused_.reserve(kInitialPointCapacity);
+  rank_.reserve(kInitialPointCapacity);
+  for (auto& directions : beam_directions_) directions.cos_sin.reserve(kInitialPointCapacity / 2);
+  voxel_of_point_.reserve(kInitialPointCapacity);
+  nearest_in_voxel_.reserve(kInitialPointCapacity);
+  candidates_.reserve(kInitialPointCapacity);
+  obstacles_.reserve(static_cast<std::size_t>(settings.max_points));
+}
+
+ScanFusion::~ScanFusion() = default;
+ScanFusion::ScanFusion(ScanFusion&&) noexcept = default;
+ScanFusion& ScanFusion::operator=(ScanFusion&&) noexcept = default;
+
+ScanError ScanFusion::check(const LaserScan& scan, const MountPose& mount) const {
+  if (!(std::isfinite(scan.angle_min) && std::isfinite(scan.angle_max) &&
+        std::isfinite(scan.range_min) && std::isfinite(scan.range_max) &&
+        std::isfinite(scan.stamp_s))) {
+    return ScanError::kNonFiniteField;
+  }
+  if (!(std::isfinite(scan.angle_increment) && scan.angle_increment > 0.0)) {
+    return ScanError::kBadAngleIncrement;
+  }
+  if (!(scan.range_min >= 0.0 && scan.range_min <= scan.range_max)) {
+    return ScanError::kBadRangeLimits;
+  }
+  if (scan.ranges.empty()) return ScanError::kEmptyRanges;
+  // +-1 beam: drivers differ on whether angle_max is the last beam or one past it.
+  if (!(std::abs(static_cast<double>(scan.ranges.size()) - expectedBeamCount(scan)) <= 1.0)) {
+    return ScanError::kRangeCountMismatch;
+  }
+  if (!scan.intensities.empty() && scan.intensities.size() != scan.ranges.size()) {
+    return ScanError::kIntensityCountMismatch;
+  }
+  if (!(std::isfinite(mount.x) && std::isfinite(mount.y) && std::isfinite(mount.z) &&
+        std::isfinite(mount.yaw) &&
+        std::hypot(mount.x, mount.y) <= settings_.max_mount_offset)) {
+    return ScanError::kInvalidMount;
+  }
+  return ScanError::kOk;
+}
+
+const std::vector<Eigen::Vector2d>& ScanFusion::beamDirections(const LaserScan& scan) {
+  for (const auto& directions : beam_directions_) {
+    if (directions.angle_min == scan.angle_min &&
+        directions.angle_increment == scan.angle_increment &&
+        directions.cos_sin.size() == scan.ranges.size()) {
+      return directions.cos_sin;
+    }
+  }
+  BeamDirections& directions = beam_directions_[next_beam_directions_];
+  next_beam_directions_ = (next_beam_directions_ + 1) % beam_directions_.size();
+  directions.angle_min = scan.angle_min;
+  directions.angle_increment = scan.angle_increment;
+  directions.cos_sin.resize(scan.ranges.size());
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double angle = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    directions.cos_sin[i] = Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  }
+  return directions.cos_sin;
+}
+
+double ScanFusion::clearanceRank(const Point2& p) const {
+  const double ex = std::abs(p.x()) - settings_.footprint.half_length;
+  const double ey = std::abs(p.y()) - settings_.footprint.half_width;
+  if (ex <= 0.0 && ey <= 0.0) {
+    const double depth = std::max(ex, ey);
+    return -depth * depth;
+  }
+  const double dx = std::max(ex, 0.0);
+  const double dy = std::max(ey, 0.0);
+  return dx * dx + dy * dy;
+}
+
+bool ScanFusion::isSelfHit(const Eigen::Vector3d& p) const {
+  for (const SelfHitBox& box : settings_.self_hit_boxes) {
+    if ((p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all()) return true;
+  }
+  return false;
+}
+
+ScanError ScanFusion::addScan(const LaserScan& scan, const MountPose& mount) {
+  const ScanError error = check(scan, mount);
+  if (error != ScanError::kOk) {
+    ++counters_.scans_rejected[static_cast<int>(error)];
+    return error;
+  }
+  ++counters_.scans_accepted;
+  counters_.beams += scan.ranges.size();
+  ++scans_since_clear_;
+  // Written so that the NaN of "no scan yet" also takes the stamp.
+  if (!(oldest_stamp_s_ <= scan.stamp_s)) oldest_stamp_s_ = scan.stamp_s;
+
+  const double cos_yaw = std::cos(mount.yaw);
+  const double sin_yaw = std::sin(mount.yaw);
+  const double range_limit = std::min(scan.range_max, settings_.max_range);
+  const std::vector<Eigen::Vector2d>& directions = beamDirections(scan);
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const float raw = scan.ranges[i];
+    double r;
+    if (std::isnan(raw)) {
+      ++counters_.invalid;
+      continue;
+    } else if (std::isinf(raw)) {
+      if (raw > 0.0f) {
+        ++counters_.no_return;
+        continue;
+      }
+      // Something is nearer than the sensor can measure; range_min is the farthest it can be.
+      // Beyond max_range it is out of interest like any other far return.
+      if (scan.range_min > settings_.max_range) {
+        ++counters_.out_of_range;
+        continue;
+      }
+      ++counters_.too_close;
+      r = scan.range_min;
+    } else {
+      r = raw;
+      if (!(r >= scan.range_min && r <= range_limit)) {
+        ++counters_.out_of_range;
+        continue;
+      }
+    }
+    const double sx = r * directions[i].x();
+    const double sy = r * directions[i].y();
+    const Eigen::Vector3d p(mount.x + cos_yaw * sx - sin_yaw * sy,
+                            mount.y + sin_yaw * sx + cos_yaw * sy, mount.z);
+    if (isSelfHit(p)) {
+      ++counters_.self_hits;
+      continue;
+    }
+    fused_.emplace_back(p.x(), p.y());
+    rank_.push_back(clearanceRank(fused_.back()));
+    ++counters_.points_in;
+    thinned_ = false;
+  }
+  return ScanError::kOk;
+}
+
+void ScanFusion::clear() {
+  fused_.clear();
+  rank_.clear();
+  obstacles_.clear();
+  thinned_ = true;
+  oldest_stamp_s_ = std::numeric_limits<double>::quiet_NaN();
+  scans_since_clear_ = 0;
+}
+
+const PointList& ScanFusion::obstacles() {
+  if (!thinned_) thin();
+  return obstacles_;
+}
+
+void ScanFusion::thin() {
+  thinned_ = true;
+  obstacles_.clear();
+  if (fused_.empty()) return;
+
+  // Per voxel, the point nearest to the footprint (ties: the earlier point).
+  const int voxels = binner_->bin(fused_, voxel_of_point_);
+  nearest_in_voxel_.assign(static_cast<std::size_t>(voxels), -1);
+  for (std::size_t i = 0; i < fused_.size(); ++i) {
+    int& nearest = nearest_in_voxel_[static_cast<std::size_t>(voxel_of_point_[i])];
+    if (nearest < 0 || rank_[i] < rank_[static_cast<std::size_t>(nearest)]) {
+      nearest = static_cast<int>(i);
+    }
+  }
+  candidates_.clear();
+  for (const int i : nearest_in_voxel_) {
+    candidates_.emplace_back(rank_[static_cast<std::size_t>(i)], i);
+  }
+  std::sort(candidates_.begin(), candidates_.end());
+
+  // Greedy spacing, nearest first. Points of neighbouring voxels can be closer than a voxel;
+  // the nearer one wins. A point's fate depends only on the points before it, so stopping at
+  // max_points gives exactly the max_points nearest of the fully thinned set.
+  const double min_distance_sq = settings_.voxel_size * settings_.voxel_size;
+  const auto max_points = static_cast<std::size_t>(settings_.max_points);
+  for (const auto& candidate : candidates_) {
+    if (obstacles_.size() == max_points) break;
+    const Point2& p = fused_[static_cast<std::size_t>(candidate.second)];
+    const bool spaced = std::all_of(obstacles_.begin(), obstacles_.end(), [&](const Point2& q) {
+      return (p - q).squaredNorm() >= min_distance_sq;
+    });
+    if (spaced) obstacles_.push_back(p);
+  }
+  counters_.points_out += obstacles_.size();
+}
+
+}  // namespace perception
+}  // namespace iwander_cbmpc

@@ -1,0 +1,330 @@
+#include "controller_node.h"
+
+#include <geometry_msgs/Twist.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "iwander_cbmpc/core/braking.h"
+#include "parameter_loader.h"
+
+namespace iwander_cbmpc {
+namespace ros_node {
+namespace {
+
+constexpr std::size_t kSolveTimeWindow = 600;  // one minute at 10 Hz, for p50 / p99
+constexpr double kOdometryTimeout = 0.2;        // older odometry: use the last command [s]
+
+perception::LaserScan toScan(const sensor_msgs::LaserScan& m) {
+  perception::LaserScan s;
+  s.angle_min = m.angle_min;
+  s.angle_max = m.angle_max;
+  s.angle_increment = m.angle_increment;
+  s.time_increment = m.time_increment;
+  s.scan_time = m.scan_time;
+  s.range_min = m.range_min;
+  s.range_max = m.range_max;
+  s.ranges = m.ranges;
+  s.intensities = m.intensities;
+  s.stamp_s = m.header.stamp.toSec();
+  return s;
+}
+
+Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) {
+  return Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+}
+
+double percentile(std::deque<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::ceil(q * (v.size() - 1)))];
+}
+
+double ageOf(const std::optional<ros::SteadyTime>& received, const ros::SteadyTime& now) {
+  return received ? (now - *received).toSec() : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
+    : nh_(nh),
+      private_nh_(private_nh),
+      markers_(FootprintSettings(), "base_link", 0.5),
+      tf_listener_(tf_buffer_) {
+  LoadResult loaded = loadNodeConfig(private_nh_);
+  config_ = loaded.config;
+  ROS_INFO_STREAM("iwander_cbmpc controller: effective configuration");
+  for (const std::string& line : loaded.effective) ROS_INFO_STREAM("  " << line);
+  if (loaded.errors.empty()) {
+    try {
+      cbmpc_ = std::make_unique<CbmpcController>(config_.cbmpc);
+      baseline_ = std::make_unique<VariableAdmittance>(config_.admittance_baseline,
+                                                       config_.cbmpc.footprint,
+                                                       config_.cbmpc.ocp.input_limit);
+      fusion_ = std::make_unique<perception::ScanFusion>(config_.fusion);
+      armed_ = true;
+    } catch (const std::exception& e) {
+      loaded.errors.push_back(e.what());
+    }
+  }
+  for (const std::string& e : loaded.errors) {
+    if (!not_armed_reason_.empty()) not_armed_reason_ += "; ";
+    not_armed_reason_ += e;
+  }
+  if (!armed_) {
+    ROS_ERROR_STREAM("iwander_cbmpc controller NOT ARMED (publishing zero): " << not_armed_reason_);
+  }
+  markers_ = MarkerBuilder(config_.cbmpc.footprint, config_.base_frame, 0.5);
+
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("cbmpc/markers", 1);
+  cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("cbmpc/fused_cloud", 1);
+  scan_subs_[0] = nh_.subscribe<sensor_msgs::LaserScan>(
+      "scan_front_right", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, m); });
+  scan_subs_[1] = nh_.subscribe<sensor_msgs::LaserScan>(
+      "scan_rear_left", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(1, m); });
+  wrench_sub_ = nh_.subscribe("wrench", 1, &ControllerNode::onWrench, this);
+  odom_sub_ = nh_.subscribe("odom", 1, &ControllerNode::onOdometry, this);
+
+  diagnostics_.setHardwareID("iwander_cbmpc");
+  diagnostics_.add("controller", this, &ControllerNode::produceDiagnostics);
+
+  // The loop runs on the steady clock: a simulated or jumping ROS clock must not stop it.
+  const double rate = config_.rate_hz > 0.0 && std::isfinite(config_.rate_hz) ? config_.rate_hz
+                                                                                : 10.0;
+  control_timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / rate),
+                                         &ControllerNode::onControlTimer, this);
+}
+
+void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
+  last_scan_[lidar] = msg;
+  scan_received_[lidar] = ros::SteadyTime::now();
+}
+
+void ControllerNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
+  last_wrench_ = msg;
+  wrench_received_ = ros::SteadyTime::now();
+}
+
+void ControllerNode::onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+  last_odom_ = msg;
+  odom_received_ = ros::SteadyTime::now();
+}
+
+bool ControllerNode::lookupMount(const std::string& frame, perception::MountPose& mount,
+                                 std::string& why) {
+  try {
+    const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
+    const Eigen::Quaterniond q = toEigen(t.transform.rotation);
+    const Eigen::Vector3d x_axis = q * Eigen::Vector3d::UnitX();
+    mount.x = t.transform.translation.x;
+    mount.y = t.transform.translation.y;
+    mount.z = t.transform.translation.z;
+    mount.yaw = std::atan2(x_axis.y(), x_axis.x());
+    return true;
+  } catch (const tf2::TransformException& e) {
+    why = e.what();
+    return false;
+  }
+}
+
+// The FT sensor's wrench about the base origin in the base frame: F_b = R F, tau_b = R tau + t x F_b.
+bool ControllerNode::wrenchInBase(Wrench& wrench, std::string& why) {
+  const auto& w = last_wrench_->wrench;
+  const std::string& frame = last_wrench_->header.frame_id;
+  Eigen::Vector3d force(w.force.x, w.force.y, w.force.z);
+  Eigen::Vector3d torque(w.torque.x, w.torque.y, w.torque.z);
+  if (!frame.empty() && frame != config_.base_frame) {
+    try {
+      const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
+      const Eigen::Quaterniond q = toEigen(t.transform.rotation);
+      const Eigen::Vector3d p(t.transform.translation.x, t.transform.translation.y,
+                              t.transform.translation.z);
+      force = q * force;
+      torque = q * torque + p.cross(force);
+    } catch (const tf2::TransformException& e) {
+      why = e.what();
+      return false;
+    }
+  }
+  wrench = Wrench(force.x(), force.y(), torque.z());
+  return true;
+}
+
+Input ControllerNode::brake() const {
+  return brakingCommand(config_.cbmpc.braking, command_, command2_, config_.cbmpc.ocp.step_s);
+}
+
+Input ControllerNode::controlStep(const SteadyTime& now) {
+  InputHealth health;
+  health.armed = armed_;
+  health.not_armed_reason = not_armed_reason_;
+  for (int l = 0; l < kLidarCount; ++l) health.scan_age_s[l] = ageOf(scan_received_[l], now);
+  health.wrench_age_s = ageOf(wrench_received_, now);
+
+  std::array<perception::MountPose, kLidarCount> mounts;
+  std::string tf_error;
+  health.tf_available = armed_;
+  for (int l = 0; armed_ && l < kLidarCount; ++l) {
+    health.tf_available = health.tf_available && lookupMount(config_.lidar_frames[l], mounts[l], tf_error);
+  }
+  Wrench wrench = Wrench::Zero();
+  if (armed_ && health.tf_available && last_wrench_) {
+    health.tf_available = wrenchInBase(wrench, tf_error);
+  }
+  const double ros_now = ros::Time::now().toSec();
+  health.max_stamp_lead_s = -std::numeric_limits<double>::infinity();
+  for (int l = 0; l < kLidarCount; ++l) {
+    if (last_scan_[l]) {
+      health.max_stamp_lead_s =
+          std::max(health.max_stamp_lead_s, last_scan_[l]->header.stamp.toSec() - ros_now);
+    }
+  }
+  if (last_wrench_) {
+    health.max_stamp_lead_s =
+        std::max(health.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
+  }
+  decision_ = decideSafetyAction(config_.watchdog, health);
+  if (health.tf_available && !sectors_) {
+    // Which directions only one LiDAR sees follows from the mounts as tf reports them.
+    sectors_ = std::make_unique<SectorCoverage>(
+        std::array<double, kLidarCount>{mounts[0].yaw, mounts[1].yaw}, config_.lidar_fov_min,
+        config_.lidar_fov_max);
+  }
+  if (!health.tf_available && !tf_error.empty()) decision_.reason += ": " + tf_error;
+
+  if (decision_.action == SafetyAction::kStop) return Input::Zero();
+  if (decision_.action == SafetyAction::kBrake) {
+    const Input braked = brake();
+    if (cbmpc_) cbmpc_->recordAppliedCommand(braked);
+    marker_pub_.publish(markers_.build({nullptr, nullptr, wrench, braked, decision_},
+                                       ros::Time::now()));
+    return braked;
+  }
+
+  fusion_->clear();
+  for (int l = 0; l < kLidarCount; ++l) {
+    if (decision_.action == SafetyAction::kDegrade && l == decision_.lost_lidar) continue;
+    const perception::ScanError error = fusion_->addScan(toScan(*last_scan_[l]), mounts[l]);
+    if (error != perception::ScanError::kOk) {
+      ++scans_rejected_[l];
+      ROS_WARN_STREAM_THROTTLE(1.0, "scan of " << config_.lidar_frames[l] << " rejected: "
+                                               << perception::toString(error));
+    }
+  }
+  const PointList& obstacles = fusion_->obstacles();
+
+  Input velocity = command_;
+  if (last_odom_ && ageOf(odom_received_, now) <= kOdometryTimeout) {
+    const auto& t = last_odom_->twist.twist;
+    const Input measured(t.linear.x, t.linear.y, t.angular.z);
+    if (measured.allFinite()) velocity = measured;
+  }
+
+  Input command;
+  const StepResult* result = nullptr;
+  if (config_.controller == "cbmpc") {
+    StepInput input;
+    input.wrench = wrench;
+    input.velocity = velocity;
+    input.obstacles = obstacles;
+    result = &cbmpc_->step(input);
+    command = result->command;
+    solve_times_ms_.push_back(1e3 * result->solve_time_s);
+    if (solve_times_ms_.size() > kSolveTimeWindow) solve_times_ms_.pop_front();
+    last_slack_ = result->max_slack;
+    last_clearance_ = result->min_clearance;
+    if (result->outcome == StepOutcome::kFallback) {
+      ++fallbacks_;
+      last_fallback_ = std::string(toString(result->reason)) + ": " + result->message;
+      ROS_WARN_STREAM_THROTTLE(1.0, "CB-MPC braking fallback: " << last_fallback_);
+    }
+  } else {
+    command = baseline_->step(velocity, wrench, obstacles, config_.cbmpc.ocp.step_s);
+  }
+
+  if (decision_.action == SafetyAction::kDegrade && sectors_) {
+    const Input limited = sectors_->limit(command, brake().head<2>(), decision_.lost_lidar);
+    if (limited != command && cbmpc_) cbmpc_->replaceLastCommand(limited);
+    command = limited;
+  }
+
+  if (marker_pub_.getNumSubscribers() > 0) {
+    marker_pub_.publish(markers_.build({result, &obstacles, wrench, command, decision_},
+                                       ros::Time::now()));
+  }
+  if (cloud_pub_.getNumSubscribers() > 0) {
+    sensor_msgs::PointCloud2 cloud;
+    cloud.header.frame_id = config_.base_frame;
+    cloud.header.stamp = ros::Time::now();
+    sensor_msgs::PointCloud2Modifier modifier(cloud);
+    modifier.setPointCloud2FieldsByString(1, "xyz");
+    modifier.resize(fusion_->fused().size());
+    sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+    for (const Point2& p : fusion_->fused()) {
+      *x = static_cast<float>(p.x());
+      *y = static_cast<float>(p.y());
+      *z = 0.0f;
+      ++x;
+      ++y;
+      ++z;
+    }
+    cloud_pub_.publish(cloud);
+  }
+  return command;
+}
+
+void ControllerNode::onControlTimer(const ros::SteadyTimerEvent&) {
+  Input command = controlStep(ros::SteadyTime::now());
+  if (!command.allFinite()) {
+    // Never a non-finite number to the motors: count it and brake.
+    ++non_finite_commands_;
+    command = brake();
+    if (!command.allFinite()) command = Input::Zero();
+  }
+  publishCommand(command);
+  diagnostics_.update();
+}
+
+void ControllerNode::publishCommand(const Input& command) {
+  geometry_msgs::Twist twist;
+  twist.linear.x = command.x();
+  twist.linear.y = command.y();
+  twist.angular.z = command.z();
+  cmd_pub_.publish(twist);
+  command2_ = command_;
+  command_ = command;
+}
+
+void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  using diagnostic_msgs::DiagnosticStatus;
+  switch (decision_.action) {
+    case SafetyAction::kNormal: status.summary(DiagnosticStatus::OK, "normal"); break;
+    case SafetyAction::kDegrade: status.summary(DiagnosticStatus::WARN, decision_.reason); break;
+    case SafetyAction::kBrake: status.summary(DiagnosticStatus::ERROR, "braking: " + decision_.reason); break;
+    case SafetyAction::kStop: status.summary(DiagnosticStatus::ERROR, decision_.reason); break;
+  }
+  const ros::SteadyTime now = ros::SteadyTime::now();
+  status.add("safety action", toString(decision_.action));
+  status.add("controller", config_.controller);
+  status.add("armed", armed_);
+  for (int l = 0; l < kLidarCount; ++l) {
+    status.add(config_.lidar_frames[l] + " scan age [s]", ageOf(scan_received_[l], now));
+    status.add(config_.lidar_frames[l] + " scans rejected", scans_rejected_[l]);
+  }
+  status.add("wrench age [s]", ageOf(wrench_received_, now));
+  status.add("solve time p50 [ms]", percentile(solve_times_ms_, 0.5));
+  status.add("solve time p99 [ms]", percentile(solve_times_ms_, 0.99));
+  status.add("slack in use", last_slack_);
+  status.add("min clearance [m]", last_clearance_);
+  status.add("fallbacks", fallbacks_);
+  status.add("last fallback", last_fallback_);
+  status.add("non-finite commands replaced", non_finite_commands_);
+}
+
+}  // namespace ros_node
+}  // namespace iwander_cbmpc

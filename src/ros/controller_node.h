@@ -1,0 +1,94 @@
+// The walker's controller as a thin roscpp adapter: it converts messages, asks the watchdog what
+// the inputs allow, runs the core (CB-MPC or the admittance baseline) on a steady timer, and
+// publishes the command, markers and diagnostics. No algorithm lives here.
+#pragma once
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <array>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/input_watchdog.h"
+#include "iwander_cbmpc/core/variable_admittance.h"
+#include "iwander_cbmpc/perception/scan_fusion.h"
+#include "marker_builder.h"
+#include "node_config.h"
+
+namespace iwander_cbmpc {
+namespace ros_node {
+
+class ControllerNode {
+ public:
+  ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh);
+
+ private:
+  using SteadyTime = ros::SteadyTime;
+
+  void onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg);
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
+  void onControlTimer(const ros::SteadyTimerEvent& event);
+
+  // One control period; returns the command that goes to the motors (always finite).
+  Input controlStep(const SteadyTime& now);
+  bool lookupMount(const std::string& frame, perception::MountPose& mount, std::string& why);
+  bool wrenchInBase(Wrench& wrench, std::string& why);
+  Input brake() const;
+  void publishCommand(const Input& command);
+  void produceDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& status);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle private_nh_;
+  NodeConfig config_;
+  bool armed_ = false;
+  std::string not_armed_reason_;
+
+  std::unique_ptr<CbmpcController> cbmpc_;
+  std::unique_ptr<VariableAdmittance> baseline_;
+  std::unique_ptr<perception::ScanFusion> fusion_;
+  std::unique_ptr<SectorCoverage> sectors_;
+  MarkerBuilder markers_;
+
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+
+  std::array<ros::Subscriber, kLidarCount> scan_subs_;
+  ros::Subscriber wrench_sub_;
+  ros::Subscriber odom_sub_;
+  ros::Publisher cmd_pub_;
+  ros::Publisher marker_pub_;
+  ros::Publisher cloud_pub_;
+  ros::SteadyTimer control_timer_;
+  diagnostic_updater::Updater diagnostics_;
+
+  std::array<sensor_msgs::LaserScan::ConstPtr, kLidarCount> last_scan_;
+  std::array<std::optional<SteadyTime>, kLidarCount> scan_received_;
+  geometry_msgs::WrenchStamped::ConstPtr last_wrench_;
+  std::optional<SteadyTime> wrench_received_;
+  nav_msgs::Odometry::ConstPtr last_odom_;
+  std::optional<SteadyTime> odom_received_;
+  std::array<std::uint64_t, kLidarCount> scans_rejected_{};
+
+  Input command_ = Input::Zero();   // u_{-1}: last command sent
+  Input command2_ = Input::Zero();  // u_{-2}
+  SafetyDecision decision_;
+  std::deque<double> solve_times_ms_;
+  std::uint64_t fallbacks_ = 0;
+  std::string last_fallback_;
+  double last_slack_ = 0.0;
+  double last_clearance_ = 0.0;
+  std::uint64_t non_finite_commands_ = 0;
+};
+
+}  // namespace ros_node
+}  // namespace iwander_cbmpc

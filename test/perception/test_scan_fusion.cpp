@@ -1,0 +1,533 @@
+// Scan fusion: beams projected through a mount by hand, REP 117 range semantics, every malformed
+// scan rejected whole under its own error, thinning that keeps real points >= voxel_size apart
+// (the nearest one unmoved), self-hit boxes, selection of the N_obs nearest, merging, clear().
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/core/footprint_cbf.h"
+#include "iwander_cbmpc/perception/scan_fusion.h"
+
+using iwander_cbmpc::FootprintCbf;
+using iwander_cbmpc::Point2;
+using iwander_cbmpc::PointList;
+using iwander_cbmpc::perception::expectedBeamCount;
+using iwander_cbmpc::perception::FusionSettings;
+using iwander_cbmpc::perception::kScanErrorCount;
+using iwander_cbmpc::perception::LaserScan;
+using iwander_cbmpc::perception::MountPose;
+using iwander_cbmpc::perception::ScanError;
+using iwander_cbmpc::perception::ScanFusion;
+using iwander_cbmpc::perception::SelfHitBox;
+using iwander_cbmpc::perception::toString;
+
+namespace {
+
+const float kNaNf = std::numeric_limits<float>::quiet_NaN();
+const float kInff = std::numeric_limits<float>::infinity();
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+const double kPi = 3.14159265358979323846;
+
+// The paper's mounts: front-right and rear-left corners of the 0.9 m x 0.8 m footprint.
+const MountPose kFrontRight{0.45, -0.40, 0.30, -kPi / 2};
+const MountPose kRearLeft{-0.45, 0.40, 0.30, kPi / 2};
+const MountPose kOrigin{0.0, 0.0, 0.30, 0.0};
+
+// A scan whose angles match its ranges exactly: beam i at angle_min + i increment.
+LaserScan makeScan(double angle_min, double increment, const std::vector<float>& ranges,
+                   double range_min = 0.05, double range_max = 5.0) {
+  LaserScan scan;
+  scan.angle_min = angle_min;
+  scan.angle_increment = increment;
+  const double last = ranges.empty() ? 0.0 : static_cast<double>(ranges.size() - 1);
+  scan.angle_max = angle_min + increment * last;
+  scan.range_min = range_min;
+  scan.range_max = range_max;
+  scan.time_increment = 1e-5;
+  scan.scan_time = 0.025;
+  scan.ranges = ranges;
+  scan.stamp_s = 1234.5;
+  return scan;
+}
+
+// One beam of length r straight ahead of a sensor at (x - r, y) with yaw 0: a point near (x, y).
+ScanError addPoint(ScanFusion& fusion, double x, double y, float r = 0.5f) {
+  return fusion.addScan(makeScan(0.0, 0.01, {r}), MountPose{x - r, y, 0.30, 0.0});
+}
+
+FusionSettings wideSettings() {
+  FusionSettings settings;
+  settings.max_mount_offset = 5.0;  // lets addPoint() place its sensor anywhere near the robot
+  return settings;
+}
+
+void expectPoint(const Point2& p, double x, double y, double tolerance = 1e-12) {
+  EXPECT_NEAR(p.x(), x, tolerance);
+  EXPECT_NEAR(p.y(), y, tolerance);
+}
+
+}  // namespace
+
+// ---- settings ----------------------------------------------------------------------------
+
+TEST(FusionSettings, DefaultsArePaperValuesAndValid) {
+  const FusionSettings settings;
+  EXPECT_EQ(settings.voxel_size, 0.10);
+  EXPECT_EQ(settings.max_points, 20);
+  EXPECT_EQ(settings.footprint.half_length, 0.45);
+  EXPECT_EQ(settings.footprint.half_width, 0.40);
+  EXPECT_TRUE(settings.self_hit_boxes.empty());
+  EXPECT_EQ(settings.max_range, 5.0);
+  EXPECT_TRUE(settings.validate().empty());
+}
+
+TEST(FusionSettings, EachInvalidFieldIsReportedUnderItsKey) {
+  struct Case {
+    std::string key;
+    std::function<void(FusionSettings&)> apply;
+  };
+  const std::vector<Case> cases = {
+      {"voxel_size", [](FusionSettings& s) { s.voxel_size = 0.0; }},
+      {"voxel_size", [](FusionSettings& s) { s.voxel_size = kNaN; }},
+      {"voxel_size", [](FusionSettings& s) { s.voxel_size = -0.1; }},
+      {"voxel_size", [](FusionSettings& s) { s.voxel_size = 1e-4; }},  // grid too large
+      {"max_points", [](FusionSettings& s) { s.max_points = 0; }},
+      {"max_points", [](FusionSettings& s) { s.max_points = 10001; }},
+      {"footprint.half_length", [](FusionSettings& s) { s.footprint.half_length = 0.0; }},
+      {"footprint.half_width", [](FusionSettings& s) { s.footprint.half_width = kInf; }},
+      {"max_range", [](FusionSettings& s) { s.max_range = -1.0; }},
+      {"max_range", [](FusionSettings& s) { s.max_range = kInf; }},
+      {"max_mount_offset", [](FusionSettings& s) { s.max_mount_offset = -0.1; }},
+      {"max_mount_offset", [](FusionSettings& s) { s.max_mount_offset = kNaN; }},
+      {"self_hit_boxes[1].max[0]",
+       [](FusionSettings& s) {
+         s.self_hit_boxes.resize(2);
+         s.self_hit_boxes[1].min.x() = 1.0;  // min > max
+       }},
+      {"self_hit_boxes[0].min[2]",
+       [](FusionSettings& s) {
+         s.self_hit_boxes.resize(1);
+         s.self_hit_boxes[0].min.z() = kNaN;
+       }},
+  };
+  for (const auto& c : cases) {
+    FusionSettings settings;
+    c.apply(settings);
+    const auto violations = settings.validate();
+    ASSERT_EQ(violations.size(), 1u) << c.key;
+    EXPECT_EQ(violations[0].key, c.key);
+    EXPECT_THROW(ScanFusion{settings}, std::invalid_argument) << c.key;
+  }
+}
+
+TEST(FusionSettings, InfiniteBoxBoundsAreAllowed) {
+  FusionSettings settings;
+  settings.self_hit_boxes.push_back({{0.0, 0.0, -kInf}, {0.1, 0.1, kInf}});
+  EXPECT_TRUE(settings.validate().empty());
+}
+
+// ---- projection and REP 117 --------------------------------------------------------------
+
+TEST(ScanFusion, ExpectedBeamCountByHand) {
+  // 1.0 / 0.25 + 0.5 = 4.5 -> 4, + 1 = 5 beams; 1.0 / 0.3 + 0.5 = 3.83 -> 3, + 1 = 4.
+  EXPECT_EQ(expectedBeamCount(makeScan(0.0, 0.25, std::vector<float>(5, 1.0f))), 5.0);
+  LaserScan scan = makeScan(0.0, 0.3, std::vector<float>(4, 1.0f));
+  scan.angle_max = 1.0;
+  EXPECT_EQ(expectedBeamCount(scan), 4.0);
+  // The paper's LiDAR: -90 .. +180 deg in 0.25 deg steps, 270 / 0.25 + 1 = 1081 beams.
+  scan.angle_min = -kPi / 2;
+  scan.angle_max = kPi;
+  scan.angle_increment = 0.25 * kPi / 180.0;
+  EXPECT_EQ(expectedBeamCount(scan), 1081.0);
+}
+
+TEST(ScanFusion, BeamsProjectThroughTheFrontRightMount) {
+  ScanFusion fusion{FusionSettings()};
+  // Yaw -90 deg: sensor +x looks along base -y, sensor +y along base +x.
+  //   beam 0 deg,   r = 1.0: (0.45, -0.40) + (0, -1.0)  = (0.45, -1.40)
+  //   beam 90 deg,  r = 2.0: (0.45, -0.40) + (2.0, 0)   = (2.45, -0.40)
+  //   beam 180 deg, r = 0.5: (0.45, -0.40) + (0, 0.5)   = (0.45, 0.10)
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {1.0f, 2.0f, 0.5f}), kFrontRight),
+            ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 3u);
+  expectPoint(fusion.fused()[0], 0.45, -1.40);
+  expectPoint(fusion.fused()[1], 2.45, -0.40);
+  expectPoint(fusion.fused()[2], 0.45, 0.10);
+}
+
+TEST(ScanFusion, BeamsProjectThroughARotatedTranslatedMount) {
+  FusionSettings settings = wideSettings();
+  ScanFusion fusion{settings};
+  // Mount (1, 2), yaw 30 deg. Beam -30 deg, r = 1: base angle 0 -> (2, 2). Beam +60 deg, r = 2:
+  // base angle 90 deg -> (1, 4). Beam 150 deg, r = 0.5: base angle 180 deg -> (0.5, 2).
+  const MountPose mount{1.0, 2.0, 0.0, kPi / 6};
+  ASSERT_EQ(fusion.addScan(makeScan(-kPi / 6, kPi / 2, {1.0f, 2.0f, 0.5f}), mount),
+            ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 3u);
+  expectPoint(fusion.fused()[0], 2.0, 2.0);
+  expectPoint(fusion.fused()[1], 1.0, 4.0);
+  expectPoint(fusion.fused()[2], 0.5, 2.0);
+}
+
+TEST(ScanFusion, MinusInfinityIsAnObstacleAtRangeMin) {
+  ScanFusion fusion{FusionSettings()};
+  // Beam 0 deg of the front-right sensor points along base -y; range_min = 0.1 puts the
+  // too-close obstacle at (0.45, -0.50), 0.10 m from the right face.
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {-kInff, 3.0f}, 0.1, 5.0), kFrontRight),
+            ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 2u);
+  expectPoint(fusion.fused()[0], 0.45, -0.50);
+  EXPECT_EQ(fusion.counters().too_close, 1u);
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), 2u);
+  expectPoint(obstacles[0], 0.45, -0.50);  // and it is the nearest one
+}
+
+TEST(ScanFusion, NaNAndPlusInfinityAreDropped) {
+  ScanFusion fusion{FusionSettings()};
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {kNaNf, kInff, 1.0f}), kOrigin),
+            ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 1u);
+  expectPoint(fusion.fused()[0], -1.0, 0.0);  // beam 2, at 180 deg
+  EXPECT_EQ(fusion.counters().invalid, 1u);
+  EXPECT_EQ(fusion.counters().no_return, 1u);
+  EXPECT_EQ(fusion.counters().beams, 3u);
+}
+
+TEST(ScanFusion, AScanOfOnlyNaNIsAcceptedWithNoPoint) {
+  ScanFusion fusion{FusionSettings()};
+  EXPECT_EQ(fusion.addScan(makeScan(0.0, 0.1, std::vector<float>(10, kNaNf)), kOrigin),
+            ScanError::kOk);
+  EXPECT_TRUE(fusion.fused().empty());
+  EXPECT_TRUE(fusion.obstacles().empty());
+  EXPECT_EQ(fusion.counters().scans_accepted, 1u);
+}
+
+TEST(ScanFusion, RangesOutsideTheLimitsAreDroppedBoundsIncluded) {
+  FusionSettings settings;
+  settings.max_range = 3.0;  // clamps the sensor's range_max of 5 m
+  ScanFusion fusion{settings};
+  // range_min 0.1, range_max 5: 0.05 below, 0.1 at the bound (kept), 3.0 at the clamp (kept),
+  // 4.0 inside range_max but beyond max_range, 5.5 beyond range_max.
+  const std::vector<float> ranges = {0.05f, 0.1f, 3.0f, 4.0f, 5.5f};
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.5, ranges, 0.1, 5.0), kOrigin), ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 2u);
+  expectPoint(fusion.fused()[0], 0.1f * std::cos(0.5), 0.1f * std::sin(0.5));
+  expectPoint(fusion.fused()[1], 3.0 * std::cos(1.0), 3.0 * std::sin(1.0));
+  EXPECT_EQ(fusion.counters().out_of_range, 3u);
+}
+
+// ---- malformed scans ---------------------------------------------------------------------
+
+TEST(ScanFusion, EachMalformedKindIsRejectedWholeUnderItsOwnError) {
+  struct Case {
+    const char* what;
+    ScanError error;
+    std::function<void(LaserScan&, MountPose&)> apply;
+  };
+  const std::vector<Case> cases = {
+      {"empty ranges", ScanError::kEmptyRanges,
+       [](LaserScan& s, MountPose&) { s.ranges.clear(); }},
+      {"2 ranges too many", ScanError::kRangeCountMismatch,
+       [](LaserScan& s, MountPose&) { s.ranges.resize(s.ranges.size() + 2, 1.0f); }},
+      {"2 ranges too few", ScanError::kRangeCountMismatch,
+       [](LaserScan& s, MountPose&) { s.ranges.resize(s.ranges.size() - 2); }},
+      {"angle_max before angle_min", ScanError::kRangeCountMismatch,
+       [](LaserScan& s, MountPose&) { s.angle_max = s.angle_min - 1.0; }},
+      {"angle_increment 0", ScanError::kBadAngleIncrement,
+       [](LaserScan& s, MountPose&) { s.angle_increment = 0.0; }},
+      {"angle_increment < 0", ScanError::kBadAngleIncrement,
+       [](LaserScan& s, MountPose&) { s.angle_increment = -0.1; }},
+      {"angle_increment NaN", ScanError::kBadAngleIncrement,
+       [](LaserScan& s, MountPose&) { s.angle_increment = kNaN; }},
+      {"angle_increment inf", ScanError::kBadAngleIncrement,
+       [](LaserScan& s, MountPose&) { s.angle_increment = kInf; }},
+      {"angle_min NaN", ScanError::kNonFiniteField,
+       [](LaserScan& s, MountPose&) { s.angle_min = kNaN; }},
+      {"angle_max inf", ScanError::kNonFiniteField,
+       [](LaserScan& s, MountPose&) { s.angle_max = kInf; }},
+      {"range_min NaN", ScanError::kNonFiniteField,
+       [](LaserScan& s, MountPose&) { s.range_min = kNaN; }},
+      {"range_max inf", ScanError::kNonFiniteField,
+       [](LaserScan& s, MountPose&) { s.range_max = kInf; }},
+      {"stamp NaN", ScanError::kNonFiniteField,
+       [](LaserScan& s, MountPose&) { s.stamp_s = kNaN; }},
+      {"range_min > range_max", ScanError::kBadRangeLimits,
+       [](LaserScan& s, MountPose&) { s.range_min = 6.0; }},
+      {"range_min < 0", ScanError::kBadRangeLimits,
+       [](LaserScan& s, MountPose&) { s.range_min = -0.01; }},
+      {"intensities 1 short", ScanError::kIntensityCountMismatch,
+       [](LaserScan& s, MountPose&) { s.intensities.assign(s.ranges.size() - 1, 100.0f); }},
+      {"intensities 1 long", ScanError::kIntensityCountMismatch,
+       [](LaserScan& s, MountPose&) { s.intensities.assign(s.ranges.size() + 1, 100.0f); }},
+      {"mount yaw NaN", ScanError::kInvalidMount,
+       [](LaserScan&, MountPose& m) { m.yaw = kNaN; }},
+      {"mount z inf", ScanError::kInvalidMount, [](LaserScan&, MountPose& m) { m.z = kInf; }},
+      {"mount 2.5 m away", ScanError::kInvalidMount,
+       [](LaserScan&, MountPose& m) { m.x = 2.5; }},
+  };
+  std::set<std::string> names;
+  for (const auto& c : cases) {
+    ScanFusion fusion{FusionSettings()};
+    // A good scan first: the bad one must add nothing to what is there.
+    ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.1, std::vector<float>(11, 1.0f)), kOrigin),
+              ScanError::kOk);
+    const std::size_t before = fusion.fused().size();
+    LaserScan scan = makeScan(-0.5, 0.1, std::vector<float>(11, 1.5f));
+    MountPose mount = kFrontRight;
+    c.apply(scan, mount);
+    EXPECT_EQ(fusion.addScan(scan, mount), c.error) << c.what;
+    EXPECT_EQ(fusion.fused().size(), before) << c.what;
+    EXPECT_EQ(fusion.counters().scans_rejected[static_cast<int>(c.error)], 1u) << c.what;
+    EXPECT_EQ(fusion.counters().scansRejected(), 1u) << c.what;
+    EXPECT_EQ(fusion.counters().scans_accepted, 1u) << c.what;
+    EXPECT_EQ(fusion.counters().beams, 11u) << c.what;
+    EXPECT_EQ(fusion.scansSinceClear(), 1) << c.what;
+    names.insert(toString(c.error));
+  }
+  EXPECT_EQ(names.size(), static_cast<std::size_t>(kScanErrorCount - 1));  // one per error
+  EXPECT_EQ(names.count(toString(ScanError::kOk)), 0u);
+}
+
+TEST(ScanFusion, OneBeamMoreOrLessThanTheAnglesSayIsTolerated) {
+  ScanFusion fusion{FusionSettings()};
+  LaserScan scan = makeScan(0.0, 0.1, std::vector<float>(11, 1.0f));
+  scan.ranges.push_back(1.0f);
+  EXPECT_EQ(fusion.addScan(scan, kOrigin), ScanError::kOk);
+  scan.ranges.resize(10);
+  EXPECT_EQ(fusion.addScan(scan, kOrigin), ScanError::kOk);
+}
+
+TEST(ScanFusion, IntensitiesOfTheRightLengthOrNoneAreAccepted) {
+  ScanFusion fusion{FusionSettings()};
+  LaserScan scan = makeScan(0.0, 0.1, std::vector<float>(11, 1.0f));
+  EXPECT_EQ(fusion.addScan(scan, kOrigin), ScanError::kOk);
+  scan.intensities.assign(11, 50.0f);
+  EXPECT_EQ(fusion.addScan(scan, kOrigin), ScanError::kOk);
+  scan.intensities.resize(3);
+  EXPECT_EQ(fusion.addScan(scan, kOrigin), ScanError::kIntensityCountMismatch);
+  EXPECT_EQ(fusion.counters().scans_accepted, 2u);
+  EXPECT_EQ(fusion.counters().scans_rejected[static_cast<int>(
+                ScanError::kIntensityCountMismatch)], 1u);
+  EXPECT_EQ(fusion.fused().size(), 22u);
+}
+
+// ---- thinning and selection --------------------------------------------------------------
+
+TEST(ScanFusion, ThinningHandComputed) {
+  FusionSettings settings = wideSettings();
+  ScanFusion fusion{settings};
+  // A (1.00, 0) clearance 0.55; B (1.06, 0) 0.61 but 0.06 from A; C (1.12, 0) 0.67, 0.12 from
+  // A; D (0, 0.96) 0.56. Kept nearest first: A, D, C.
+  addPoint(fusion, 1.06, 0.0);
+  addPoint(fusion, 1.12, 0.0);
+  addPoint(fusion, 0.0, 0.96);
+  addPoint(fusion, 1.00, 0.0);
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), 3u);
+  expectPoint(obstacles[0], 1.00, 0.0);
+  expectPoint(obstacles[1], 0.0, 0.96);
+  expectPoint(obstacles[2], 1.12, 0.0);
+}
+
+TEST(ScanFusion, DenseLineIsThinnedToVoxelSpacingKeepingTheNearestPointUnmoved) {
+  FusionSettings settings;
+  settings.max_points = 1000;  // see the whole thinned set
+  ScanFusion fusion{settings};
+  // A sensor at the origin facing a wall at x = 1.05 over +-0.5 rad (beams 1 mm apart on the
+  // wall) with one bump: the beam at exactly 0 rad hits x = 1.01. The bump shares its voxel
+  // [1.0, 1.1) x [0, 0.1) with wall points, so a centroid would sit near x = 1.045; the kept
+  // point must be the measured one, bit for bit.
+  const double increment = std::ldexp(1.0, -10);  // exact: beam 512 is at exactly 0 rad
+  std::vector<float> ranges(1025);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    const double angle = -0.5 + static_cast<double>(i) * increment;
+    ranges[i] = static_cast<float>(1.05 / std::cos(angle));
+  }
+  ranges[512] = 1.01f;
+  ASSERT_EQ(fusion.addScan(makeScan(-0.5, increment, ranges), kOrigin), ScanError::kOk);
+  ASSERT_EQ(fusion.fused().size(), 1025u);
+
+  const PointList& kept = fusion.obstacles();
+  ASSERT_FALSE(kept.empty());
+  EXPECT_EQ(kept[0].x(), static_cast<double>(1.01f));
+  EXPECT_EQ(kept[0].y(), 0.0);
+  EXPECT_EQ(kept[0], fusion.fused()[512]);
+  // Every pair >= voxel_size apart.
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    for (std::size_t j = i + 1; j < kept.size(); ++j) {
+      EXPECT_GE((kept[i] - kept[j]).norm(), 0.10) << i << " " << j;
+    }
+  }
+  // No hole: every fused point lies within a voxel diagonal plus the spacing of a kept point
+  // (its voxel's representative was kept or lost to a kept point within 0.10 m).
+  const double reach = 0.10 * std::sqrt(2.0) + 0.10;
+  for (const Point2& p : fusion.fused()) {
+    double nearest = kInf;
+    for (const Point2& q : kept) nearest = std::min(nearest, (p - q).norm());
+    EXPECT_LE(nearest, reach);
+  }
+  // The wall spans 2 * 1.05 tan(0.5) = 1.147 m: at most 12 points 0.10 m apart fit on it.
+  EXPECT_GE(kept.size(), 6u);
+  EXPECT_LE(kept.size(), 12u);
+  EXPECT_EQ(fusion.counters().points_in, 1025u);
+  EXPECT_EQ(fusion.counters().points_out, kept.size());
+}
+
+TEST(ScanFusion, SelectionReturnsTheMaxPointsNearestNearestFirst) {
+  FusionSettings settings = wideSettings();
+  ASSERT_EQ(settings.max_points, 20);
+  ScanFusion fusion{settings};
+  // 30 points ahead on the x axis, x_k = 0.5 + 0.15 k (clearance 0.05 + 0.15 k), 0.15 m apart,
+  // added in a scrambled order (7 k mod 30 visits every k once).
+  for (int n = 0; n < 30; ++n) {
+    const int k = (7 * n) % 30;
+    ASSERT_EQ(addPoint(fusion, 0.5 + 0.15 * k, 0.0), ScanError::kOk);
+  }
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), 20u);
+  for (int k = 0; k < 20; ++k) expectPoint(obstacles[k], 0.5 + 0.15 * k, 0.0);
+}
+
+TEST(ScanFusion, MatchesABruteForceReferenceOnScatteredPoints) {
+  FusionSettings settings;
+  settings.max_points = 60;
+  ScanFusion fusion{settings};
+  // Both paper mounts and one at the centre (its short beams end inside the footprint), ranges
+  // scattered over 0.02 .. 4 m by a fixed LCG: points inside, beside and far from the footprint,
+  // many sharing voxels.
+  std::uint32_t state = 12345u;
+  const auto uniform = [&state]() {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / 16777216.0;
+  };
+  for (const MountPose& mount : {kFrontRight, kRearLeft, kOrigin}) {
+    std::vector<float> ranges(1081);
+    for (float& r : ranges) r = static_cast<float>(0.02 + 3.98 * uniform());
+    ASSERT_EQ(fusion.addScan(makeScan(-kPi / 2, 0.25 * kPi / 180.0, ranges, 0.02, 5.0), mount),
+              ScanError::kOk);
+  }
+  const PointList& fused = fusion.fused();
+  ASSERT_EQ(fused.size(), 3u * 1081u);
+
+  // Reference, the definition written out: bins as PCL computes them (float), per bin the point
+  // of least FootprintCbf::clearance, then greedy spacing in order of clearance.
+  const FootprintCbf cbf(settings.footprint);
+  const float inverse_leaf = 1.0f / static_cast<float>(settings.voxel_size);
+  std::map<std::pair<int, int>, int> nearest_in_bin;
+  for (int i = 0; i < static_cast<int>(fused.size()); ++i) {
+    const std::pair<int, int> bin(
+        static_cast<int>(std::floor(static_cast<float>(fused[i].x()) * inverse_leaf)),
+        static_cast<int>(std::floor(static_cast<float>(fused[i].y()) * inverse_leaf)));
+    const auto it = nearest_in_bin.find(bin);
+    if (it == nearest_in_bin.end()) {
+      nearest_in_bin.emplace(bin, i);
+    } else if (cbf.clearance(fused[i]) < cbf.clearance(fused[it->second])) {
+      it->second = i;
+    }
+  }
+  std::vector<std::pair<double, int>> order;
+  for (const auto& entry : nearest_in_bin) {
+    order.emplace_back(cbf.clearance(fused[entry.second]), entry.second);
+  }
+  std::sort(order.begin(), order.end());
+  PointList expected;
+  for (const auto& [clearance, i] : order) {
+    bool spaced = true;
+    for (const Point2& q : expected) spaced = spaced && (fused[i] - q).norm() >= 0.10;
+    if (spaced && expected.size() < 60u) expected.push_back(fused[i]);
+  }
+
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(obstacles[k], expected[k]) << "obstacle " << k;
+  }
+  EXPECT_LT(cbf.clearance(obstacles.front()), 0.0);  // the scene does reach inside
+}
+
+TEST(ScanFusion, SelfHitBoxesRemovePointsAtTheirHeight) {
+  FusionSettings settings = wideSettings();
+  // A strut box around the front-right corner at the scan height, and a box over the left side
+  // above the scan plane (0.5 .. 1.0 m): only the first removes points at z = 0.30.
+  settings.self_hit_boxes.push_back({{0.40, -0.50, 0.0}, {0.60, -0.30, 1.0}});
+  settings.self_hit_boxes.push_back({{-0.5, 0.3, 0.5}, {0.5, 0.6, 1.0}});
+  ScanFusion fusion{settings};
+  addPoint(fusion, 0.50, -0.40);  // in the strut box
+  addPoint(fusion, 0.50, -0.30);  // on its edge (y exact): bounds included
+  addPoint(fusion, 0.70, -0.40);  // beside it
+  addPoint(fusion, 0.00, 0.45);   // under the high box
+  ASSERT_EQ(fusion.fused().size(), 2u);
+  expectPoint(fusion.fused()[0], 0.70, -0.40);
+  expectPoint(fusion.fused()[1], 0.00, 0.45);
+  EXPECT_EQ(fusion.counters().self_hits, 2u);
+  EXPECT_EQ(fusion.counters().points_in, 2u);
+}
+
+TEST(ScanFusion, TwoScansMerge) {
+  ScanFusion fusion{FusionSettings()};
+  // Front-right beam 90 deg r = 2 -> (2.45, -0.40), clearance 2.0. Rear-left (yaw +90 deg) beam
+  // 90 deg r = 1: sensor +y looks along base -x -> (-1.45, 0.40), clearance 1.0.
+  LaserScan front = makeScan(kPi / 2, 0.1, {2.0f});
+  front.stamp_s = 10.025;
+  LaserScan rear = makeScan(kPi / 2, 0.1, {1.0f});
+  rear.stamp_s = 10.0;
+  ASSERT_EQ(fusion.addScan(front, kFrontRight), ScanError::kOk);
+  ASSERT_EQ(fusion.addScan(rear, kRearLeft), ScanError::kOk);
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), 2u);
+  expectPoint(obstacles[0], -1.45, 0.40);
+  expectPoint(obstacles[1], 2.45, -0.40);
+  EXPECT_EQ(fusion.fused().size(), 2u);
+  EXPECT_EQ(fusion.scansSinceClear(), 2);
+  EXPECT_EQ(fusion.oldestStamp(), 10.0);
+}
+
+TEST(ScanFusion, OldestStampIsTheEarliestSinceClearWhateverTheOrder) {
+  ScanFusion fusion{FusionSettings()};
+  for (const double stamp : {10.02, 10.0, 10.03}) {
+    LaserScan scan = makeScan(0.0, 0.1, {1.0f});
+    scan.stamp_s = stamp;
+    ASSERT_EQ(fusion.addScan(scan, kOrigin), ScanError::kOk);
+  }
+  EXPECT_EQ(fusion.oldestStamp(), 10.0);
+  LaserScan rejected = makeScan(0.0, 0.1, {});
+  rejected.stamp_s = 1.0;
+  ASSERT_EQ(fusion.addScan(rejected, kOrigin), ScanError::kEmptyRanges);
+  EXPECT_EQ(fusion.oldestStamp(), 10.0);  // a rejected scan does not age the set
+}
+
+TEST(ScanFusion, ObstaclesFollowNewScansAndClearResetsThePeriod) {
+  ScanFusion fusion{FusionSettings()};
+  EXPECT_TRUE(fusion.obstacles().empty());
+  EXPECT_TRUE(std::isnan(fusion.oldestStamp()));
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.1, {1.0f}), kOrigin), ScanError::kOk);
+  ASSERT_EQ(fusion.obstacles().size(), 1u);
+  expectPoint(fusion.obstacles()[0], 1.0, 0.0);
+  // A nearer point added after a call must show in the next call.
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.1, {0.6f}), kOrigin), ScanError::kOk);
+  ASSERT_EQ(fusion.obstacles().size(), 2u);
+  expectPoint(fusion.obstacles()[0], 0.6, 0.0, 1e-7);
+
+  fusion.clear();
+  EXPECT_TRUE(fusion.fused().empty());
+  EXPECT_TRUE(fusion.obstacles().empty());
+  EXPECT_EQ(fusion.scansSinceClear(), 0);
+  EXPECT_TRUE(std::isnan(fusion.oldestStamp()));
+  EXPECT_EQ(fusion.counters().scans_accepted, 2u);  // counters are cumulative
+
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.1, {2.0f}), kOrigin), ScanError::kOk);
+  ASSERT_EQ(fusion.obstacles().size(), 1u);
+  expectPoint(fusion.obstacles()[0], 2.0, 0.0);
+  fusion.resetCounters();
+  EXPECT_EQ(fusion.counters().scans_accepted, 0u);
+  EXPECT_EQ(fusion.counters().points_in, 0u);
+}

@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Scripted inputs for the controller node's rostests, and the checks on what it publishes.
+
+A tiny kinematic world runs inside this test node: the walker's pose is integrated from the
+cmd_vel the node publishes, both LiDAR scans are ray-cast from that pose against wall segments,
+and the user's push is published as a WrenchStamped in the FT sensor frame. Scenario and
+expectations come from the test file's <param>s; waits are on conditions with timeouts.
+"""
+import math
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import TransformStamped, Twist, WrenchStamped
+from sensor_msgs.msg import LaserScan
+
+A, B = 0.45, 0.40  # footprint half-length, half-width [m]
+# (x, y, yaw) of the LiDAR mounts in the base frame, as robot.launch publishes them.
+MOUNTS = {"front_right": (0.45, -0.40, -math.pi / 2), "rear_left": (-0.45, 0.40, math.pi / 2)}
+FOV_MIN, FOV_MAX, STEP = -math.pi / 2, math.pi, math.radians(0.25)
+
+
+def ray_segment(ox, oy, dx, dy, ax, ay, bx, by):
+    """Distance along the ray (o, d) to segment ab, or None."""
+    ex, ey = bx - ax, by - ay
+    den = dx * ey - dy * ex
+    if abs(den) < 1e-12:
+        return None
+    t = ((ax - ox) * ey - (ay - oy) * ex) / den
+    s = ((ax - ox) * dy - (ay - oy) * dx) / den
+    return t if t > 0.0 and 0.0 <= s <= 1.0 else None
+
+
+def clearance(pose, walls, samples=200):
+    """Smallest distance from the footprint at `pose` to points along the walls [m]."""
+    x, y, th = pose
+    c, s = math.cos(th), math.sin(th)
+    best = math.inf
+    for ax, ay, bx, by in walls:
+        for i in range(samples + 1):
+            px, py = ax + (bx - ax) * i / samples, ay + (by - ay) * i / samples
+            ox, oy = c * (px - x) + s * (py - y), -s * (px - x) + c * (py - y)
+            ex, ey = abs(ox) - A, abs(oy) - B
+            d = max(ex, ey) if ex <= 0 and ey <= 0 else math.hypot(max(ex, 0), max(ey, 0))
+            best = min(best, d)
+    return best
+
+
+class ScriptedWalker(unittest.TestCase):
+    def setUp(self):
+        self.lock = threading.Lock()
+        self.pose = [0.0, 0.0, 0.0]
+        self.commands = []  # (time, vx, vy, wz)
+        self.last_cmd = (0.0, 0.0, 0.0)
+        self.last_cmd_time = -1.0
+        # Like a real base driver: without a fresh cmd_vel the wheels stop.
+        self.cmd_timeout = rospy.get_param("~cmd_timeout", 0.25)
+        self.walls = [tuple(w) for w in rospy.get_param("~walls", [])]
+        self.force = rospy.get_param("~force", [30.0, 0.0, 0.0])
+        self.silent = set(rospy.get_param("~silent_lidars", []))
+        self.silence_after = rospy.get_param("~silence_after", -1.0)
+        self.pubs = {name: rospy.Publisher("scan_" + name, LaserScan, queue_size=1) for name in MOUNTS}
+        self.wrench_pub = rospy.Publisher("ft_sensor/wrench", WrenchStamped, queue_size=1)
+        self.tf = tf2_ros.TransformBroadcaster()  # odom -> base_link from the integrated pose
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd)
+        self.start = rospy.get_time()
+        self.timer = rospy.Timer(rospy.Duration(0.025), self.tick)  # 40 Hz, the LiDAR rate
+
+    def tearDown(self):
+        self.timer.shutdown()
+
+    def on_cmd(self, msg):
+        with self.lock:
+            self.last_cmd = (msg.linear.x, msg.linear.y, msg.angular.z)
+            self.last_cmd_time = rospy.get_time()
+            self.commands.append((rospy.get_time(), *self.last_cmd))
+
+    def tick(self, event):
+        dt = 0.025
+        with self.lock:
+            fresh = rospy.get_time() - self.last_cmd_time <= self.cmd_timeout
+            vx, vy, wz = self.last_cmd if fresh else (0.0, 0.0, 0.0)
+            x, y, th = self.pose
+            self.pose = [x + dt * (math.cos(th) * vx - math.sin(th) * vy),
+                         y + dt * (math.sin(th) * vx + math.cos(th) * vy), th + dt * wz]
+            pose = list(self.pose)
+        now = rospy.Time.now()
+        elapsed = rospy.get_time() - self.start
+        t = TransformStamped()
+        t.header.stamp = now
+        t.header.frame_id, t.child_frame_id = "odom", "base_link"
+        t.transform.translation.x, t.transform.translation.y = pose[0], pose[1]
+        t.transform.rotation.z, t.transform.rotation.w = math.sin(pose[2] / 2), math.cos(pose[2] / 2)
+        self.tf.sendTransform(t)
+        for name, mount in MOUNTS.items():
+            if name in self.silent and elapsed >= self.silence_after >= 0.0:
+                continue
+            self.pubs[name].publish(self.scan(name, mount, pose, now))
+        w = WrenchStamped()
+        w.header.stamp = now
+        w.header.frame_id = "ft_sensor"
+        w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = self.force
+        self.wrench_pub.publish(w)
+
+    def scan(self, name, mount, pose, stamp):
+        x, y, th = pose
+        mx, my, myaw = mount
+        ox = x + math.cos(th) * mx - math.sin(th) * my
+        oy = y + math.sin(th) * mx + math.cos(th) * my
+        msg = LaserScan()
+        msg.header.stamp = stamp
+        msg.header.frame_id = "lidar_" + name
+        msg.angle_min, msg.angle_max, msg.angle_increment = FOV_MIN, FOV_MAX, STEP
+        msg.range_min, msg.range_max = 0.05, 5.0
+        n = int(round((FOV_MAX - FOV_MIN) / STEP)) + 1
+        ranges = []
+        for i in range(n):
+            a = th + myaw + FOV_MIN + i * STEP
+            hits = [ray_segment(ox, oy, math.cos(a), math.sin(a), *w) for w in self.walls]
+            hits = [h for h in hits if h is not None and h <= msg.range_max]
+            ranges.append(min(hits) if hits else math.inf)
+        msg.ranges = ranges
+        return msg
+
+    def wait_for(self, condition, timeout):
+        deadline = rospy.get_time() + timeout
+        while rospy.get_time() < deadline and not rospy.is_shutdown():
+            if condition():
+                return True
+            rospy.sleep(0.02)
+        return condition()
+
+    def test_scenario(self):
+        scenario = rospy.get_param("~scenario")
+        duration = rospy.get_param("~duration", 6.0)
+        self.assertTrue(self.wait_for(lambda: len(self.commands) > 5, 10.0), "no cmd_vel")
+        rospy.sleep(duration)
+        with self.lock:
+            commands = list(self.commands)
+            pose = list(self.pose)
+        for c in commands:
+            self.assertTrue(all(math.isfinite(v) for v in c[1:]), "non-finite command %s" % (c,))
+        vx_final = commands[-1][1]
+        if scenario == "forward_push":
+            self.assertGreater(max(c[1] for c in commands), rospy.get_param("~min_peak_vx"))
+            self.assertGreater(pose[0], rospy.get_param("~min_travel"))
+        elif scenario == "wall":
+            # The CBF keeps every point the controller sees outside; the wall itself is seen as
+            # points 0.10 m apart, and a footprint corner turned by a few microradians can
+            # reach a few micrometres into the gap between two of them. 1 mm is the bar here,
+            # far below any LiDAR's accuracy; a real walker pads its footprint for that.
+            self.assertGreaterEqual(clearance(pose, self.walls), -1e-3, "pose %s" % (pose,))
+            self.assertLess(abs(vx_final), rospy.get_param("~max_final_speed"))
+            self.assertGreater(pose[0], rospy.get_param("~min_travel"))
+        elif scenario == "silence":
+            # After the scans go silent the command must fall within timeout + one period and
+            # then keep falling to zero.
+            t_silent = self.start + self.silence_after
+            limit = t_silent + rospy.get_param("~scan_timeout") + rospy.get_param("~period") + 0.05
+            speed = lambda c: math.hypot(c[1], c[2])  # planar speed of a command
+            before = [c for c in commands if c[0] < t_silent]
+            after = [c for c in commands if c[0] > limit]
+            self.assertTrue(before and after, "no commands around the silence")
+            last_before = speed(before[-1])
+            self.assertGreater(last_before, 0.1, "walker never moved before the silence")
+            self.assertLess(speed(after[0]), last_before, "no braking within timeout + one period")
+            self.assertLess(speed(commands[-1]), 1e-6, "did not come to rest")
+        elif scenario == "unarmed":
+            self.assertTrue(all(c[1:] == (0.0, 0.0, 0.0) for c in commands), "moved while unarmed")
+        else:
+            self.fail("unknown scenario " + scenario)
+
+
+if __name__ == "__main__":
+    rospy.init_node("scripted_walker")
+    rostest.rosrun("iwander_cbmpc", "scripted_walker", ScriptedWalker, sys.argv)
