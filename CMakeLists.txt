@@ -102,7 +102,9 @@ if(IWANDER_BUILD_ROS)
   set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_controller_node)
   file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")
-  install(TARGETS cbmpc_controller_node RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/iwander_cbmpc)
+  install(TARGETS cbmpc_controller_node RUNTIME DESTINATION lib/iwander_cbmpc)
+  # An empty .catkin marks the prefix as a space in which roslaunch looks for lib/<pkg>.
+  install(FILES ${PROJECT_BINARY_DIR}/.catkin DESTINATION .)
   install(DIRECTORY launch config rviz DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc
     PATTERN "README.md" EXCLUDE)
 endif()
@@ -133,7 +135,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iw
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_bench_scaling
   cbmpc_bench_scan_fusion
-  RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/iwander_cbmpc)
+  RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)
 install(EXPORT iwander_cbmpcTargets NAMESPACE iwander_cbmpc::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwander_cbmpc)

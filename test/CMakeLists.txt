@@ -88,3 +88,14 @@ if(IWANDER_BUILD_ROS)
       ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR};ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR};PATH=/usr/bin:$ENV{PATH};ROS_HOME=${PROJECT_BINARY_DIR}/ros_home")
   endforeach()
 endif()
+
+if(IWANDER_BUILD_ROS)
+  # Marker lint: needs the message headers, not a master.
+  add_executable(test_marker_builder ros/test_marker_builder.cpp ${PROJECT_SOURCE_DIR}/src/ros/marker_builder.cpp)
+  target_include_directories(test_marker_builder PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+  target_link_libraries(test_marker_builder PRIVATE iwander_cbmpc_core PkgConfig::ROS GTest::gtest
+    GTest::gtest_main)
+  iwander_warnings(test_marker_builder)
+  add_test(NAME test_marker_builder COMMAND test_marker_builder --gtest_color=no)
+  set_tests_properties(test_marker_builder PROPERTIES LABELS "unit;ros")
+endif()

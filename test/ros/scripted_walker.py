@@ -121,7 +121,10 @@ class ScriptedWalker(unittest.TestCase):
             a = th + myaw + FOV_MIN + i * STEP
             hits = [ray_segment(ox, oy, math.cos(a), math.sin(a), *w) for w in self.walls]
             hits = [h for h in hits if h is not None and h <= msg.range_max]
-            ranges.append(min(hits) if hits else math.inf)
+            # REP 117: a return closer than range_min is reported as -Inf ("too close"), not
+            # dropped; a LiDAR on a footprint corner would otherwise be blind right at it.
+            r = min(hits) if hits else math.inf
+            ranges.append(-math.inf if r < msg.range_min else r)
         msg.ranges = ranges
         return msg
 

@@ -15,3 +15,17 @@ cmake -S "$source/test/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/
 cmake --build "$work/consumer" > "$work/build.log"
 LD_LIBRARY_PATH="$work/prefix/lib:${LD_LIBRARY_PATH:-}" "$work/consumer/consumer_c"
 "$work/consumer/consumer_cpp"
+
+# The ROS layout: roslaunch resolves the installed node from the install space alone.
+if [ -x "$work/prefix/lib/iwander_cbmpc/cbmpc_controller_node" ]; then
+  test -f "$work/prefix/.catkin"
+  test -f "$work/prefix/share/iwander_cbmpc/launch/robot.launch"
+  args="$(CMAKE_PREFIX_PATH="$work/prefix" ROS_PACKAGE_PATH="$work/prefix/share" \
+    ROS_HOME="$work/ros_home" PATH="/usr/bin:$PATH" \
+    roslaunch --args /cbmpc_controller iwander_cbmpc robot.launch)"
+  echo "roslaunch from the install: $args"
+  case "$args" in
+    *"$work/prefix/lib/iwander_cbmpc/cbmpc_controller_node "*) ;;
+    *) echo "roslaunch did not resolve the installed node"; exit 1 ;;
+  esac
+fi
