@@ -9,8 +9,6 @@ base_frame: base_link        # centre of the footprint
 odom_frame: odom
 lidar_front_right_frame: lidar_front_right
 lidar_rear_left_frame: lidar_rear_left
-lidar_fov_min: -1.5707963    # field of view of each LiDAR in its own frame [rad] (-90 deg)
-lidar_fov_max: 3.1415927     # (+180 deg)
 
 admittance:
   mass: [20.0, 20.0, 20.0]      # M_adm [kg, kg, kg m^2] (Table II)
@@ -29,6 +27,7 @@ ocp:
   slack_weight_linear: 10000.0  # rho_1 (YAML 1.1 reads "1.0e4" as a string)
   slack_weight_quadratic: 10000.0  # rho_2
   max_obstacles: 20             # N_obs points handed to the OCP
+  safety_margin: 0.01           # distance kept from every point [m] (not in the paper)
 solver:
   max_solve_time_s: 0.05        # budget per step [s]; beyond it the walker brakes
 braking:

@@ -77,7 +77,8 @@ typedef enum cbmpc_status {
   CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO = 41,
   CBMPC_ERROR_INVALID_BRAKING_DECELERATION = 42,
   CBMPC_ERROR_INVALID_BRAKING_JERK = 43,
-  CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF = 44
+  CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF = 44,
+  CBMPC_ERROR_INVALID_SAFETY_MARGIN = 45
 } cbmpc_status;
 
 /** What the step commanded. */
@@ -112,6 +113,8 @@ typedef struct cbmpc_settings {
   double slack_weight_linear;       /**< rho_1, >= 0 (1e4) */
   double slack_weight_quadratic;    /**< rho_2, > 0 (1e4) */
   int max_obstacles;                /**< N_obs, 0..1000 (20) */
+  double safety_margin;             /**< distance kept from every point by cbmpc_step [m], >= 0 (0.01);
+                                         cbmpc_solve_problem uses the exact problem (0) */
   double inner_constraint_tolerance; /**< NLopt row tolerance [m/s], > 0 (1e-8) */
   double constraint_backoff;        /**< SLSQP imposes rows >= this [m/s], 0..0.1 (1e-7) */
   double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */

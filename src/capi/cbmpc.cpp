@@ -59,6 +59,7 @@ CbmpcSettings toCore(const cbmpc_settings& s) {
   c.ocp.slack_weight_linear = s.slack_weight_linear;
   c.ocp.slack_weight_quadratic = s.slack_weight_quadratic;
   c.ocp.max_obstacles = s.max_obstacles;
+  c.ocp.safety_margin = s.safety_margin;
   c.solver.inner_constraint_tolerance = s.inner_constraint_tolerance;
   c.solver.constraint_backoff = s.constraint_backoff;
   c.solver.feasibility_tolerance = s.feasibility_tolerance;
@@ -97,6 +98,7 @@ const FieldEntry kFields[] = {
     {"ocp.slack_weight_quadratic", "slack_weight_quadratic",
      CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC},
     {"ocp.max_obstacles", "max_obstacles", CBMPC_ERROR_INVALID_MAX_OBSTACLES},
+    {"ocp.safety_margin", "safety_margin", CBMPC_ERROR_INVALID_SAFETY_MARGIN},
     {"solver.inner_constraint_tolerance", "inner_constraint_tolerance",
      CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE},
     {"solver.constraint_backoff", "constraint_backoff", CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF},
@@ -257,6 +259,7 @@ const char* cbmpc_status_string(cbmpc_status status) {
     case CBMPC_ERROR_INVALID_BRAKING_DECELERATION: return "invalid braking_deceleration";
     case CBMPC_ERROR_INVALID_BRAKING_JERK: return "invalid braking_jerk";
     case CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF: return "invalid constraint_backoff";
+    case CBMPC_ERROR_INVALID_SAFETY_MARGIN: return "invalid safety_margin";
   }
   return "unknown status";
 }
@@ -299,6 +302,7 @@ cbmpc_status cbmpc_default_settings(cbmpc_settings* s) {
   s->slack_weight_linear = c.ocp.slack_weight_linear;
   s->slack_weight_quadratic = c.ocp.slack_weight_quadratic;
   s->max_obstacles = c.ocp.max_obstacles;
+  s->safety_margin = c.ocp.safety_margin;
   s->inner_constraint_tolerance = c.solver.inner_constraint_tolerance;
   s->constraint_backoff = c.solver.constraint_backoff;
   s->feasibility_tolerance = c.solver.feasibility_tolerance;

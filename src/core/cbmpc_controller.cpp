@@ -143,11 +143,12 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     data_.previous_input = previous_input_;
     data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
-    // A point already inside the footprint may not be driven deeper (footprint_cbf.h).
+    // Every point is kept at the safety margin; one already closer (or inside the footprint)
+    // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
     for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
       const double h0 = model_.cbf().barrier(data_.obstacles[i]);
-      data_.barrier_floor[i] = std::min(h0, 0.0);
+      data_.barrier_floor[i] = std::min(h0, settings_.ocp.safety_margin);
     }
     solveAndCheck(warm_, previous_input_, previous_input2_);
   }

@@ -6,18 +6,6 @@
 namespace iwander_cbmpc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-double wrapTwoPi(double a) {
-  a = std::fmod(a, 2.0 * kPi);
-  return a < 0.0 ? a + 2.0 * kPi : a;
-}
-
-int degreeBin(double angle) {
-  const int bin = static_cast<int>(std::floor(wrapTwoPi(angle) * 180.0 / kPi));
-  return bin >= 360 ? 0 : bin;
-}
-
 bool stale(double age, double timeout) { return !(age <= timeout); }  // NaN counts as stale
 
 std::string ageText(const char* what, double age) {
@@ -89,37 +77,32 @@ SafetyDecision decideSafetyAction(const WatchdogSettings& s, const InputHealth& 
     d.lost_lidar = lost0 ? 0 : 1;
     d.reason = ageText(lost0 ? "front-right scan" : "rear-left scan",
                        h.scan_age_s[d.lost_lidar]) +
-               ": motion toward its sector is braked";
+               ": motion toward its corner and turning are braked";
     return d;
   }
   d.action = SafetyAction::kNormal;
   return d;
 }
 
-SectorCoverage::SectorCoverage(const std::array<double, kLidarCount>& mount_yaw, double fov_min,
-                               double fov_max) {
+LostLidarGuard::LostLidarGuard(const std::array<Eigen::Vector2d, kLidarCount>& mounts) {
   for (int l = 0; l < kLidarCount; ++l) {
-    for (int bin = 0; bin < 360; ++bin) {
-      const double angle = (bin + 0.5) * kPi / 180.0;
-      // Angle of this base-frame direction in the sensor frame, as an offset from fov_min.
-      const double offset = wrapTwoPi(angle - mount_yaw[l] - fov_min);
-      covered_[l][bin] = offset <= (fov_max - fov_min);
-    }
+    const double n = mounts[l].norm();
+    directions_[l] = n > 1e-9 ? Eigen::Vector2d(mounts[l] / n) : Eigen::Vector2d::Zero();
   }
 }
 
-bool SectorCoverage::onlyCoveredBy(int lidar, double angle) const {
-  const int bin = degreeBin(angle);
-  return covered_[lidar][bin] && !covered_[1 - lidar][bin];
+bool LostLidarGuard::movesToward(int lidar, const Eigen::Vector2d& v) const {
+  return directions_[lidar].dot(v) > 1e-9;
 }
 
-Input SectorCoverage::limit(const Input& command, const Eigen::Vector2d& braked_planar,
-                            int lost_lidar) const {
+Input LostLidarGuard::limit(const Input& command, const Input& braked, int lost_lidar) const {
   if (lost_lidar < 0 || lost_lidar >= kLidarCount) return command;
-  const Eigen::Vector2d v = command.head<2>();
-  if (v.norm() < 1e-9) return command;
-  if (!onlyCoveredBy(lost_lidar, std::atan2(v.y(), v.x()))) return command;
-  return Input(braked_planar.x(), braked_planar.y(), command.z());
+  Input out = command;
+  // A mount at the centre gives no direction: then nothing planar is trusted either.
+  const bool centred = directions_[lost_lidar].isZero();
+  if (centred || movesToward(lost_lidar, command.head<2>())) out.head<2>() = braked.head<2>();
+  out.z() = braked.z();
+  return out;
 }
 
 }  // namespace iwander_cbmpc

@@ -62,6 +62,7 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
   c.nonNegative("ocp.slack_weight_linear", ocp.slack_weight_linear, "");
   c.positive("ocp.slack_weight_quadratic", ocp.slack_weight_quadratic, "");
   c.intRange("ocp.max_obstacles", ocp.max_obstacles, 0, 1000);
+  c.nonNegative("ocp.safety_margin", ocp.safety_margin, "[m]");
   c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
   c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");
   c.nonNegative("solver.constraint_backoff", solver.constraint_backoff, "[m/s]");

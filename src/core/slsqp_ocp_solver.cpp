@@ -393,17 +393,21 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // The SLSQP rows: per (step, face) the hull vertices of the working points with that face.
-  // A point with a non-zero barrier floor (inside at the start) shifts its own row, which
-  // breaks the affine argument, so it always enters.
+  // A point whose barrier floor differs from the others' shifts its own row, which breaks the
+  // affine argument, so it always enters.
   void buildInnerRows(int points) {
     cbf_rows_.clear();
+    // Points sharing the largest floor (0, or the controller's safety margin) are pruned
+    // together; a point with its own floor (closer than that) always enters.
+    double common_floor = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < points; ++i) common_floor = std::max(common_floor, data_->floorOf(i));
     for (int k = 0; k < n_; ++k) {
       for (int face = 0; face < kFaceCount; ++face) {
         group_.clear();
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
         for (int i = 0; i < points; ++i) {
           if (!(face_mask_[cell(k, i)] & bit)) continue;
-          if (data_->floorOf(i) != 0.0) {
+          if (data_->floorOf(i) != common_floor) {
             cbf_rows_.push_back({k, i, face});
           } else {
             group_.push_back(i);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "iwander_cbmpc/core/braking.h"
@@ -163,8 +164,22 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   InputHealth health;
   health.armed = armed_;
   health.not_armed_reason = not_armed_reason_;
-  for (int l = 0; l < kLidarCount; ++l) health.scan_age_s[l] = ageOf(scan_received_[l], now);
+  // A message is as old as the older of its receipt (steady clock) and its stamp (ROS clock):
+  // a starved node must not act on a scan taken long before it got to it.
+  const double ros_now = ros::Time::now().toSec();
+  const auto stampAge = [ros_now](const std_msgs::Header& h) {
+    return h.stamp.isZero() ? 0.0 : ros_now - h.stamp.toSec();
+  };
+  for (int l = 0; l < kLidarCount; ++l) {
+    health.scan_age_s[l] = ageOf(scan_received_[l], now);
+    if (last_scan_[l]) {
+      health.scan_age_s[l] = std::max(health.scan_age_s[l], stampAge(last_scan_[l]->header));
+    }
+  }
   health.wrench_age_s = ageOf(wrench_received_, now);
+  if (last_wrench_) {
+    health.wrench_age_s = std::max(health.wrench_age_s, stampAge(last_wrench_->header));
+  }
 
   std::array<perception::MountPose, kLidarCount> mounts;
   std::string tf_error;
@@ -176,7 +191,6 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   if (armed_ && health.tf_available && last_wrench_) {
     health.tf_available = wrenchInBase(wrench, tf_error);
   }
-  const double ros_now = ros::Time::now().toSec();
   health.max_stamp_lead_s = -std::numeric_limits<double>::infinity();
   for (int l = 0; l < kLidarCount; ++l) {
     if (last_scan_[l]) {
@@ -189,11 +203,10 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
         std::max(health.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
   }
   decision_ = decideSafetyAction(config_.watchdog, health);
-  if (health.tf_available && !sectors_) {
-    // Which directions only one LiDAR sees follows from the mounts as tf reports them.
-    sectors_ = std::make_unique<SectorCoverage>(
-        std::array<double, kLidarCount>{mounts[0].yaw, mounts[1].yaw}, config_.lidar_fov_min,
-        config_.lidar_fov_max);
+  if (health.tf_available && !lost_lidar_guard_) {
+    // Which motion a lost LiDAR leaves unseen follows from the mounts as tf reports them.
+    lost_lidar_guard_ = std::make_unique<LostLidarGuard>(std::array<Eigen::Vector2d, kLidarCount>{
+        Eigen::Vector2d(mounts[0].x, mounts[0].y), Eigen::Vector2d(mounts[1].x, mounts[1].y)});
   }
   if (!health.tf_available && !tf_error.empty()) decision_.reason += ": " + tf_error;
 
@@ -247,8 +260,14 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     command = baseline_->step(velocity, wrench, obstacles, config_.cbmpc.ocp.step_s);
   }
 
-  if (decision_.action == SafetyAction::kDegrade && sectors_) {
-    const Input limited = sectors_->limit(command, brake().head<2>(), decision_.lost_lidar);
+  if (std::getenv("CBMPC_NODE_TRACE")) {
+    ROS_INFO("TRACE action %s obstacles %zu clear %.4f cmd %.4f %.4f %.4f solve %.1f ms ages %.3f %.3f",
+             toString(decision_.action), obstacles.size(), result ? result->min_clearance : -1.0,
+             command.x(), command.y(), command.z(), result ? 1e3 * result->solve_time_s : 0.0,
+             health.scan_age_s[0], health.scan_age_s[1]);
+  }
+  if (decision_.action == SafetyAction::kDegrade && lost_lidar_guard_) {
+    const Input limited = lost_lidar_guard_->limit(command, brake(), decision_.lost_lidar);
     if (limited != command && cbmpc_) cbmpc_->replaceLastCommand(limited);
     command = limited;
   }

@@ -56,7 +56,7 @@ class ControllerNode {
   std::unique_ptr<CbmpcController> cbmpc_;
   std::unique_ptr<VariableAdmittance> baseline_;
   std::unique_ptr<perception::ScanFusion> fusion_;
-  std::unique_ptr<SectorCoverage> sectors_;
+  std::unique_ptr<LostLidarGuard> lost_lidar_guard_;
   MarkerBuilder markers_;
 
   tf2_ros::Buffer tf_buffer_;

@@ -19,9 +19,6 @@ struct NodeConfig {
   std::string base_frame = "base_link";    ///< centre of the footprint (REP 105)
   std::string odom_frame = "odom";         ///< fixed frame for the markers
   std::array<std::string, kLidarCount> lidar_frames{{"lidar_front_right", "lidar_rear_left"}};
-  /// Field of view of each LiDAR in its own frame [rad] (paper: -90 .. +180 deg).
-  double lidar_fov_min = -1.5707963267948966;
-  double lidar_fov_max = 3.141592653589793;
   CbmpcSettings cbmpc;
   VariableAdmittanceSettings admittance_baseline;
   perception::FusionSettings fusion;

@@ -113,8 +113,6 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[0]; }),
       stringEntry("lidar_rear_left_frame",
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[1]; }),
-      doubleEntry("lidar_fov_min", [](NodeConfig& c) -> double& { return c.lidar_fov_min; }),
-      doubleEntry("lidar_fov_max", [](NodeConfig& c) -> double& { return c.lidar_fov_max; }),
       vector3Entry("admittance/mass",
                    [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.admittance.mass; }),
       vector3Entry("admittance/damping",
@@ -139,6 +137,8 @@ std::vector<Entry> table() {
       doubleEntry("ocp/slack_weight_quadratic",
                   [](NodeConfig& c) -> double& { return c.cbmpc.ocp.slack_weight_quadratic; }),
       intEntry("ocp/max_obstacles", [](NodeConfig& c) -> int& { return c.cbmpc.ocp.max_obstacles; }),
+      doubleEntry("ocp/safety_margin",
+                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.safety_margin; }),
       doubleEntry("solver/max_solve_time_s",
                   [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
       doubleEntry("solver/feasibility_tolerance",
@@ -202,9 +202,6 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   }
   if (!(c.rate_hz > 0.0 && c.rate_hz <= 1000.0)) {
     result.errors.push_back("~rate_hz: must be in (0, 1000]");
-  }
-  if (!(c.lidar_fov_max > c.lidar_fov_min)) {
-    result.errors.push_back("~lidar_fov_max: must exceed lidar_fov_min");
   }
   const auto add = [&](const char* section, const std::vector<SettingsViolation>& v) {
     for (const auto& x : v) result.errors.push_back(std::string(section) + x.key + ": " + x.message);

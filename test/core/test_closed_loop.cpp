@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/sim/closed_loop.h"
@@ -86,6 +87,41 @@ TEST(ClosedLoop, PureTurnNextToWallKeepsCornersOut) {
   expectSafe(run);
   // It still turns, by first moving away from the wall (escape, not a freeze).
   EXPECT_GT(std::abs(run.steps.back().pose.z()), 0.3);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ClosedLoop, CommandsHeldLongerThanAPeriodStayOutside) {
+  // A starved loop: each command runs for 0.1 .. 0.6 s instead of T (the base integrates in
+  // 25 ms steps). While the hold stays below 1 / gamma the barrier decays by (1 - gamma tau) at
+  // worst and the footprint stays outside (with holds up to 1.5 s it does not: 7 cm, measured).
+  // Fixed seeds keep the test reproducible.
+  const CbmpcSettings settings = testSettings();
+  for (unsigned seed : {1u, 2u, 3u}) {
+    CbmpcController controller(settings);
+    PointWorld world(settings.footprint, kSpacing);
+    world.addWall(Point2(1.5, -3.0), Point2(1.5, 3.0));
+    world.addWall(Point2(0.6, 0.9), Point2(2.5, 0.9));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> hold(0.1, 0.6);
+    WorldPose pose = WorldPose::Zero();
+    iwander_cbmpc::StepInput in;
+    double min_clearance = 1e9;
+    for (int k = 0; k < 120; ++k) {
+      const Eigen::Vector2d f = PointWorld::toBaseFrame(pose, Eigen::Vector2d(30.0, 10.0));
+      in.wrench = Wrench(f.x(), f.y(), 2.0);
+      in.velocity = controller.previousCommand();
+      world.nearestInBaseFrame(pose, settings.ocp.max_obstacles, in.obstacles);
+      const iwander_cbmpc::Input u = controller.step(in).command;
+      for (double t = 0.0, tau = hold(rng); t < tau - 1e-9; t += 0.025) {
+        pose = PointWorld::advance(pose, u, 0.025);
+        min_clearance = std::min(min_clearance, world.clearance(pose));
+      }
+    }
+    EXPECT_GE(min_clearance, 0.0) << "seed " << seed;
+  }
 }
 
 }  // namespace

@@ -12,7 +12,6 @@ namespace {
 using namespace iwander_cbmpc;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 InputHealth healthy() {
   InputHealth h;
@@ -110,37 +109,33 @@ TEST(InputWatchdog, SettingsValidate) {
   EXPECT_EQ(s.validate().size(), 2u);
 }
 
-// The paper's mounts: front-right LiDAR yawed -90 deg, rear-left +90 deg, each seeing
-// -90 .. +180 deg of its own frame. Front-right then covers base directions -180 .. +90 deg,
-// rear-left 0 .. 270 deg: only the front-right one sees the front-right quadrant (-90 .. 0),
-// only the rear-left one the rear-left quadrant (90 .. 180).
-SectorCoverage paperCoverage() { return SectorCoverage({-kPi / 2, kPi / 2}, -kPi / 2, kPi); }
-
-TEST(SectorCoverage, ExclusiveQuadrantsOfThePaperMounts) {
-  const SectorCoverage c = paperCoverage();
-  const double deg = kPi / 180.0;
-  EXPECT_TRUE(c.onlyCoveredBy(0, -45 * deg));
-  EXPECT_FALSE(c.onlyCoveredBy(1, -45 * deg));
-  EXPECT_TRUE(c.onlyCoveredBy(1, 135 * deg));
-  EXPECT_FALSE(c.onlyCoveredBy(0, 135 * deg));
-  for (double a : {10.0, 45.0, 80.0, -100.0, -170.0}) {  // both see these
-    EXPECT_FALSE(c.onlyCoveredBy(0, a * deg)) << a;
-    EXPECT_FALSE(c.onlyCoveredBy(1, a * deg)) << a;
-  }
+// The paper's mounts: front-right (0.45, -0.40) and rear-left (-0.45, 0.40).
+LostLidarGuard paperGuard() {
+  return LostLidarGuard({Eigen::Vector2d(0.45, -0.40), Eigen::Vector2d(-0.45, 0.40)});
 }
 
-TEST(SectorCoverage, BrakesOnlyMotionIntoTheLostSector) {
-  const SectorCoverage c = paperCoverage();
-  const Eigen::Vector2d braked(0.1, -0.1);
-  // Forward-right with the front-right LiDAR lost: braked; yaw rate kept.
-  const Input into(0.5, -0.5, 0.2);
-  EXPECT_EQ(c.limit(into, braked, 0), Input(0.1, -0.1, 0.2));
-  // The same motion with the rear-left LiDAR lost is seen by the front-right one: untouched.
-  EXPECT_EQ(c.limit(into, braked, 1), into);
-  // Straight ahead is seen by both: untouched.
-  EXPECT_EQ(c.limit(Input(0.5, 0.0, 0.0), braked, 0), Input(0.5, 0.0, 0.0));
+TEST(LostLidarGuard, MotionTowardTheLostCornerIsBraked) {
+  const LostLidarGuard g = paperGuard();
+  EXPECT_TRUE(g.movesToward(0, Eigen::Vector2d(1.0, 0.0)));    // ahead: toward the front-right
+  EXPECT_TRUE(g.movesToward(0, Eigen::Vector2d(0.0, -1.0)));   // right
+  EXPECT_FALSE(g.movesToward(0, Eigen::Vector2d(-1.0, 0.0)));  // back: the way out
+  EXPECT_FALSE(g.movesToward(0, Eigen::Vector2d(0.0, 1.0)));   // left
+  EXPECT_TRUE(g.movesToward(1, Eigen::Vector2d(-1.0, 0.0)));
+  EXPECT_FALSE(g.movesToward(1, Eigen::Vector2d(1.0, 0.0)));
+}
+
+TEST(LostLidarGuard, LimitsPlanarMotionAndTurning) {
+  const LostLidarGuard g = paperGuard();
+  const Input braked(0.1, -0.05, 0.02);
+  // Forward with the front-right LiDAR lost: planar part and yaw take the braking profile.
+  EXPECT_EQ(g.limit(Input(0.5, 0.0, 0.3), braked, 0), Input(0.1, -0.05, 0.02));
+  // Backing away keeps its planar velocity; the turn is still braked.
+  EXPECT_EQ(g.limit(Input(-0.3, 0.0, 0.3), braked, 0), Input(-0.3, 0.0, 0.02));
   // No LiDAR lost: untouched.
-  EXPECT_EQ(c.limit(into, braked, -1), into);
+  EXPECT_EQ(g.limit(Input(0.5, 0.0, 0.3), braked, -1), Input(0.5, 0.0, 0.3));
+  // A mount at the centre gives no direction: nothing planar is trusted.
+  const LostLidarGuard centred({Eigen::Vector2d::Zero(), Eigen::Vector2d(-0.45, 0.40)});
+  EXPECT_EQ(centred.limit(Input(-0.3, 0.0, 0.0), braked, 0), braked);
 }
 
 }  // namespace

@@ -110,6 +110,7 @@ static std::vector<Mutation> invalidMutations() {
             field(&S::ocp, &OcpSettings::slack_weight_quadratic), nonneg);
   addInt(m, "ocp.max_obstacles", field(&S::ocp, &OcpSettings::max_obstacles),
          {-1, -100, 1000000, kIntMin});
+  addDouble(m, "ocp.safety_margin", field(&S::ocp, &OcpSettings::safety_margin), nonneg);
   addDouble(m, "solver.inner_constraint_tolerance",
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);
   addDouble(m, "solver.feasibility_tolerance",

@@ -79,7 +79,11 @@ class ScriptedWalker(unittest.TestCase):
             self.commands.append((rospy.get_time(), *self.last_cmd))
 
     def tick(self, event):
-        dt = 0.025
+        # Integrate over the time that really passed (a starved test process must not move the
+        # walker in bursts the controller never saw), capped like a base driver's watchdog.
+        now_s = rospy.get_time()
+        dt = min(max(now_s - getattr(self, "last_tick", now_s - 0.025), 0.0), self.cmd_timeout)
+        self.last_tick = now_s
         with self.lock:
             fresh = rospy.get_time() - self.last_cmd_time <= self.cmd_timeout
             vx, vy, wz = self.last_cmd if fresh else (0.0, 0.0, 0.0)
@@ -151,11 +155,11 @@ class ScriptedWalker(unittest.TestCase):
             self.assertGreater(max(c[1] for c in commands), rospy.get_param("~min_peak_vx"))
             self.assertGreater(pose[0], rospy.get_param("~min_travel"))
         elif scenario == "wall":
-            # The CBF keeps every point the controller sees outside; the wall itself is seen as
-            # points 0.10 m apart, and a footprint corner turned by a few microradians can
-            # reach a few micrometres into the gap between two of them. 1 mm is the bar here,
-            # far below any LiDAR's accuracy; a real walker pads its footprint for that.
-            self.assertGreaterEqual(clearance(pose, self.walls), -1e-3, "pose %s" % (pose,))
+            # The controller keeps ocp/safety_margin (1 cm) from every point it sees: the
+            # footprint must stay outside the wall itself, and come to rest near it.
+            final = clearance(pose, self.walls)
+            self.assertGreaterEqual(final, 0.0, "pose %s" % (pose,))
+            self.assertLess(final, rospy.get_param("~max_final_clearance", 0.05), "stopped far")
             self.assertLess(abs(vx_final), rospy.get_param("~max_final_speed"))
             self.assertGreater(pose[0], rospy.get_param("~min_travel"))
         elif scenario == "silence":

@@ -9,8 +9,8 @@
 //   wrench stale or never received               kBrake    the user's intention is unknown
 //   both LiDARs stale                            kBrake    the surroundings are unknown
 //   one LiDAR stale                              kDegrade  CB-MPC runs on the other LiDAR's points;
-//                                                          planar motion toward the sector that only
-//                                                          the lost LiDAR covers is braked
+//                                                          motion toward the lost LiDAR's corner
+//                                                          and turning are braked (LostLidarGuard)
 //   everything fresh                             kNormal
 // The controller's own fallback (solver failure, invalid numbers) brakes as well; the node
 // reports it next to this decision.
@@ -62,24 +62,27 @@ struct SafetyDecision {
 
 SafetyDecision decideSafetyAction(const WatchdogSettings& settings, const InputHealth& health);
 
-/// Directions (base frame, from the footprint centre) that only one LiDAR covers, on a 1 degree
-/// grid, from the mounts and the field of view each LiDAR has in its own frame.
-class SectorCoverage {
+/// What may still move while one LiDAR is lost. The other LiDAR cannot be trusted to see what
+/// the lost one looked after: from the opposite corner, a wall ahead of the lost LiDAR's corner
+/// appears only beyond the footprint's side, where it constrains the side face and not the
+/// motion toward it (found in a loaded rostest, where the walker drove through such a wall).
+/// So every planar motion with a component toward the lost LiDAR's corner is braked, and so is
+/// the yaw rate (a turn sweeps that corner through space nobody sees); motion away from it, the
+/// way out, stays free.
+class LostLidarGuard {
  public:
-  /// mount_yaw: sensor x axis in the base frame [rad]; fov_min/max: the field of view in the
-  /// sensor frame [rad] (paper: -pi/2 .. +pi).
-  SectorCoverage(const std::array<double, kLidarCount>& mount_yaw, double fov_min, double fov_max);
+  /// Mount positions (x, y) of the LiDARs in the base frame [m].
+  explicit LostLidarGuard(const std::array<Eigen::Vector2d, kLidarCount>& mounts);
 
-  /// True if direction `angle` [rad, base frame] is seen by `lidar` and not by the other.
-  bool onlyCoveredBy(int lidar, double angle) const;
+  /// True if planar velocity `v` has a component toward the corner of `lidar`.
+  bool movesToward(int lidar, const Eigen::Vector2d& v) const;
 
-  /// The command with its planar part braked if it points into the sector that only the lost
-  /// LiDAR covers: the planar velocity is replaced by `braked_planar` (the braking profile's
-  /// planar components); yaw is kept.
-  Input limit(const Input& command, const Eigen::Vector2d& braked_planar, int lost_lidar) const;
+  /// The command with its planar part replaced by `braked` (the braking profile) if it moves
+  /// toward the lost LiDAR's corner, and its yaw rate by `braked_yaw`.
+  Input limit(const Input& command, const Input& braked, int lost_lidar) const;
 
  private:
-  std::array<std::array<bool, 360>, kLidarCount> covered_{};
+  std::array<Eigen::Vector2d, kLidarCount> directions_;
 };
 
 }  // namespace iwander_cbmpc

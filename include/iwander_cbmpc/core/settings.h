@@ -39,6 +39,13 @@ struct OcpSettings {
   double slack_weight_linear = 1e4;
   double slack_weight_quadratic = 1e4;
   int max_obstacles = 20;                          ///< N_obs, points entering the OCP (Sec. II-A)
+  /// Distance the controller keeps from every point [m]: each point's barrier floor is
+  /// min(h_0, safety_margin), so a point farther away may approach to the margin and one already
+  /// closer may not come closer. Not in the paper (its CBF rests at h = 0). Without it the walker
+  /// settles within micrometres of a wall, where sensing latency and the churn of the thinned
+  /// point set let points slip inside the footprint (seen in a loaded rostest). The solver
+  /// benchmark passes its problems with floors 0, as its definition requires.
+  double safety_margin = 0.01;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.
