@@ -7,7 +7,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 #include "iwander_cbmpc/core/braking.h"
@@ -260,8 +259,9 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     command = baseline_->step(velocity, wrench, obstacles, config_.cbmpc.ocp.step_s);
   }
 
-  if (std::getenv("CBMPC_NODE_TRACE")) {
-    ROS_INFO("TRACE action %s obstacles %zu clear %.4f cmd %.4f %.4f %.4f solve %.1f ms ages %.3f %.3f",
+  {
+    // Per-period trace; enable with the logger level (rosconsole) of ros.iwander_cbmpc.trace.
+    ROS_DEBUG_NAMED("trace", "action %s obstacles %zu clear %.4f cmd %.4f %.4f %.4f solve %.1f ms ages %.3f %.3f",
              toString(decision_.action), obstacles.size(), result ? result->min_clearance : -1.0,
              command.x(), command.y(), command.z(), result ? 1e3 * result->solve_time_s : 0.0,
              health.scan_age_s[0], health.scan_age_s[1]);
