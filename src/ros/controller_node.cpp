@@ -306,6 +306,12 @@ void ControllerNode::onControlTimer(const ros::SteadyTimerEvent&) {
     if (!command.allFinite()) command = Input::Zero();
   }
   publishCommand(command);
+  if (wrench_received_) {
+    // How old the user's push is when the command that answers it leaves: one period at most
+    // plus the step's own time.
+    wrench_latency_ms_.push_back(1e3 * (ros::SteadyTime::now() - *wrench_received_).toSec());
+    if (wrench_latency_ms_.size() > kSolveTimeWindow) wrench_latency_ms_.pop_front();
+  }
   diagnostics_.update();
 }
 
@@ -338,6 +344,8 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("wrench age [s]", ageOf(wrench_received_, now));
   status.add("solve time p50 [ms]", percentile(solve_times_ms_, 0.5));
   status.add("solve time p99 [ms]", percentile(solve_times_ms_, 0.99));
+  status.add("wrench-to-command latency p50 [ms]", percentile(wrench_latency_ms_, 0.5));
+  status.add("wrench-to-command latency p99 [ms]", percentile(wrench_latency_ms_, 0.99));
   status.add("slack in use", last_slack_);
   status.add("min clearance [m]", last_clearance_);
   status.add("fallbacks", fallbacks_);

@@ -83,6 +83,7 @@ class ControllerNode {
   Input command2_ = Input::Zero();  // u_{-2}
   SafetyDecision decision_;
   std::deque<double> solve_times_ms_;
+  std::deque<double> wrench_latency_ms_;  // wrench receipt -> command published, per period
   std::uint64_t fallbacks_ = 0;
   std::string last_fallback_;
   double last_slack_ = 0.0;

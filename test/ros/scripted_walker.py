@@ -15,6 +15,7 @@ import rospy
 import rostest
 import tf2_ros
 from geometry_msgs.msg import TransformStamped, Twist, WrenchStamped
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import LaserScan
 
 A, B = 0.45, 0.40  # footprint half-length, half-width [m]
@@ -62,10 +63,15 @@ class ScriptedWalker(unittest.TestCase):
         self.force = rospy.get_param("~force", [30.0, 0.0, 0.0])
         self.silent = set(rospy.get_param("~silent_lidars", []))
         self.silence_after = rospy.get_param("~silence_after", -1.0)
+        # From silence_after on, scans of the "silent" LiDARs carry this stamp offset instead of
+        # going silent (0: really silent). A stamp from the future must brake like a lost scan.
+        self.future_stamp = rospy.get_param("~future_stamp", 0.0)
         self.pubs = {name: rospy.Publisher("scan_" + name, LaserScan, queue_size=1) for name in MOUNTS}
         self.wrench_pub = rospy.Publisher("ft_sensor/wrench", WrenchStamped, queue_size=1)
         self.tf = tf2_ros.TransformBroadcaster()  # odom -> base_link from the integrated pose
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd)
+        self.diagnostics = {}
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
         self.start = rospy.get_time()
         self.timer = rospy.Timer(rospy.Duration(0.025), self.tick)  # 40 Hz, the LiDAR rate
 
@@ -77,6 +83,11 @@ class ScriptedWalker(unittest.TestCase):
             self.last_cmd = (msg.linear.x, msg.linear.y, msg.angular.z)
             self.last_cmd_time = rospy.get_time()
             self.commands.append((rospy.get_time(), *self.last_cmd))
+
+    def on_diagnostics(self, msg):
+        for status in msg.status:
+            if "controller" in status.name:
+                self.diagnostics = {kv.key: kv.value for kv in status.values}
 
     def tick(self, event):
         # Integrate over the time that really passed (a starved test process must not move the
@@ -100,9 +111,12 @@ class ScriptedWalker(unittest.TestCase):
         t.transform.rotation.z, t.transform.rotation.w = math.sin(pose[2] / 2), math.cos(pose[2] / 2)
         self.tf.sendTransform(t)
         for name, mount in MOUNTS.items():
+            stamp = now
             if name in self.silent and elapsed >= self.silence_after >= 0.0:
-                continue
-            self.pubs[name].publish(self.scan(name, mount, pose, now))
+                if self.future_stamp == 0.0:
+                    continue
+                stamp = now + rospy.Duration(self.future_stamp)
+            self.pubs[name].publish(self.scan(name, mount, pose, stamp))
         w = WrenchStamped()
         w.header.stamp = now
         w.header.frame_id = "ft_sensor"
@@ -148,6 +162,10 @@ class ScriptedWalker(unittest.TestCase):
         with self.lock:
             commands = list(self.commands)
             pose = list(self.pose)
+        # Figures for the README and the notes (the node's own diagnostics).
+        for key in ("solve time p50 [ms]", "solve time p99 [ms]",
+                    "wrench-to-command latency p50 [ms]", "wrench-to-command latency p99 [ms]"):
+            rospy.loginfo("%s: %s", key, self.diagnostics.get(key, "n/a"))
         for c in commands:
             self.assertTrue(all(math.isfinite(v) for v in c[1:]), "non-finite command %s" % (c,))
         vx_final = commands[-1][1]
