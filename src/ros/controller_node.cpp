@@ -103,16 +103,19 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
   last_scan_[lidar] = msg;
   scan_received_[lidar] = ros::SteadyTime::now();
+  scan_rate_[lidar].tick(*scan_received_[lidar]);
 }
 
 void ControllerNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
   last_wrench_ = msg;
   wrench_received_ = ros::SteadyTime::now();
+  wrench_rate_.tick(*wrench_received_);
 }
 
 void ControllerNode::onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
   last_odom_ = msg;
   odom_received_ = ros::SteadyTime::now();
+  odom_rate_.tick(*odom_received_);
 }
 
 bool ControllerNode::lookupMount(const std::string& frame, perception::MountPose& mount,
@@ -338,10 +341,13 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("controller", config_.controller);
   status.add("armed", armed_);
   for (int l = 0; l < kLidarCount; ++l) {
+    status.add(config_.lidar_frames[l] + " scan rate [Hz]", scan_rate_[l].rate(now));
     status.add(config_.lidar_frames[l] + " scan age [s]", ageOf(scan_received_[l], now));
     status.add(config_.lidar_frames[l] + " scans rejected", scans_rejected_[l]);
   }
+  status.add("wrench rate [Hz]", wrench_rate_.rate(now));
   status.add("wrench age [s]", ageOf(wrench_received_, now));
+  status.add("odometry rate [Hz]", odom_rate_.rate(now));
   status.add("solve time p50 [ms]", percentile(solve_times_ms_, 0.5));
   status.add("solve time p99 [ms]", percentile(solve_times_ms_, 0.99));
   status.add("wrench-to-command latency p50 [ms]", percentile(wrench_latency_ms_, 0.5));

@@ -23,6 +23,7 @@
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "marker_builder.h"
 #include "node_config.h"
+#include "rate_meter.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -78,6 +79,9 @@ class ControllerNode {
   nav_msgs::Odometry::ConstPtr last_odom_;
   std::optional<SteadyTime> odom_received_;
   std::array<std::uint64_t, kLidarCount> scans_rejected_{};
+  std::array<RateMeter, kLidarCount> scan_rate_;
+  RateMeter wrench_rate_;
+  RateMeter odom_rate_;
 
   Input command_ = Input::Zero();   // u_{-1}: last command sent
   Input command2_ = Input::Zero();  // u_{-2}

@@ -66,6 +66,8 @@ class ScriptedWalker(unittest.TestCase):
         # From silence_after on, scans of the "silent" LiDARs carry this stamp offset instead of
         # going silent (0: really silent). A stamp from the future must brake like a lost scan.
         self.future_stamp = rospy.get_param("~future_stamp", 0.0)
+        # From silence_after on, the wrench arrives in a frame with no transform (TF lost).
+        self.lose_wrench_tf = rospy.get_param("~lose_wrench_tf", False)
         self.pubs = {name: rospy.Publisher("scan_" + name, LaserScan, queue_size=1) for name in MOUNTS}
         self.wrench_pub = rospy.Publisher("ft_sensor/wrench", WrenchStamped, queue_size=1)
         self.tf = tf2_ros.TransformBroadcaster()  # odom -> base_link from the integrated pose
@@ -119,7 +121,8 @@ class ScriptedWalker(unittest.TestCase):
             self.pubs[name].publish(self.scan(name, mount, pose, stamp))
         w = WrenchStamped()
         w.header.stamp = now
-        w.header.frame_id = "ft_sensor"
+        lost = self.lose_wrench_tf and elapsed >= self.silence_after >= 0.0
+        w.header.frame_id = "ft_sensor_unknown" if lost else "ft_sensor"
         w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = self.force
         self.wrench_pub.publish(w)
 
@@ -163,12 +166,19 @@ class ScriptedWalker(unittest.TestCase):
             commands = list(self.commands)
             pose = list(self.pose)
         # Figures for the README and the notes (the node's own diagnostics).
-        for key in ("solve time p50 [ms]", "solve time p99 [ms]",
+        for key in ("lidar_front_right scan rate [Hz]", "wrench rate [Hz]",
+                    "solve time p50 [ms]", "solve time p99 [ms]",
                     "wrench-to-command latency p50 [ms]", "wrench-to-command latency p99 [ms]"):
             rospy.loginfo("%s: %s", key, self.diagnostics.get(key, "n/a"))
         for c in commands:
             self.assertTrue(all(math.isfinite(v) for v in c[1:]), "non-finite command %s" % (c,))
         vx_final = commands[-1][1]
+        expected_rate = rospy.get_param("~expect_scan_rate", 0.0)
+        if expected_rate > 0.0:
+            # /diagnostics reports the input rates the node sees.
+            reported = float(self.diagnostics.get("lidar_front_right scan rate [Hz]", "nan"))
+            self.assertLess(abs(reported - expected_rate), 5.0, "scan rate %s" % reported)
+            self.assertEqual(self.diagnostics.get("safety action"), "normal")
         if scenario == "forward_push":
             self.assertGreater(max(c[1] for c in commands), rospy.get_param("~min_peak_vx"))
             self.assertGreater(pose[0], rospy.get_param("~min_travel"))
