@@ -53,9 +53,16 @@ set_target_properties(iwander_cbmpc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME
 iwander_warnings(iwander_cbmpc_core)
 
 # ---- ROS-free kinematic point world (closed-loop demo and tests) ----------------------------
-add_library(iwander_cbmpc_sim src/sim/point_world.cpp src/sim/closed_loop.cpp)
+add_library(iwander_cbmpc_sim src/sim/point_world.cpp src/sim/closed_loop.cpp
+  src/sim/simulated_user.cpp)
 add_library(iwander_cbmpc::sim ALIAS iwander_cbmpc_sim)
 target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
+# The obstacle world, simulated LiDARs and base of the simulator (issue 4). yaml-cpp reads the
+# world files and stays private; perception is public for LaserScan and MountPose.
+find_package(yaml-cpp REQUIRED)
+target_sources(iwander_cbmpc_sim PRIVATE src/sim/world.cpp src/sim/lidar_sim.cpp
+  src/sim/omni_base.cpp)
+target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_perception PRIVATE yaml-cpp)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)
 iwander_warnings(iwander_cbmpc_sim)
 
@@ -137,6 +144,10 @@ install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_bench_scaling
   cbmpc_bench_scan_fusion
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)
+# The simulator's world files; with ROS on they come with the whole config folder above.
+if(NOT IWANDER_BUILD_ROS)
+  install(DIRECTORY config/worlds DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc/config)
+endif()
 install(EXPORT iwander_cbmpcTargets NAMESPACE iwander_cbmpc::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iwander_cbmpc)
 include(CMakePackageConfigHelpers)

@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev nlohmann-json3-dev
   libgtest-dev python3-numpy
-  libpcl-dev
+  libpcl-dev libyaml-cpp-dev
   # ROS 1 from Debian (no catkin): the node, its messages, tf2, diagnostics, rostest
   ros-core-dev libroscpp-dev libtf2-ros-dev tf2-tools rosout
   libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev

@@ -24,6 +24,31 @@ iwander_core_test(test_variable_admittance)
 iwander_core_test(test_metrics)
 iwander_core_test(test_input_watchdog)
 
+# The simulated user (ROS-free simulator library).
+add_executable(test_simulated_user sim/test_simulated_user.cpp)
+target_include_directories(test_simulated_user PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(test_simulated_user PRIVATE iwander_cbmpc_sim GTest::gtest GTest::gtest_main)
+iwander_warnings(test_simulated_user)
+add_test(NAME test_simulated_user COMMAND test_simulated_user --gtest_color=no)
+set_tests_properties(test_simulated_user PROPERTIES LABELS "unit;sim")
+
+# The simulator core (issue 4): links the sim library; the shipped world files are read from
+# the source tree.
+function(iwander_sim_test name)
+  add_executable(${name} sim/${name}.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+  target_link_libraries(${name} PRIVATE iwander_cbmpc_sim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
+  iwander_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
+  set_tests_properties(${name} PROPERTIES LABELS "unit;sim")
+endfunction()
+
+iwander_sim_test(test_world)
+iwander_sim_test(test_lidar_sim)
+iwander_sim_test(test_omni_base)
+
 # Scan fusion: links only the perception library (PCL stays behind it).
 add_executable(test_scan_fusion perception/test_scan_fusion.cpp)
 target_include_directories(test_scan_fusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
