@@ -60,7 +60,7 @@ target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
 # The obstacle world, simulated LiDARs and base of the simulator (issue 4). yaml-cpp reads the
 # world files and stays private; perception is public for LaserScan and MountPose.
 find_package(yaml-cpp REQUIRED)
-target_sources(iwander_cbmpc_sim PRIVATE src/sim/world.cpp src/sim/lidar_sim.cpp
+target_sources(iwander_cbmpc_sim PRIVATE src/sim/walker_simulation.cpp src/sim/world.cpp src/sim/lidar_sim.cpp
   src/sim/omni_base.cpp)
 target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_perception PRIVATE yaml-cpp)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)

@@ -48,6 +48,7 @@ endfunction()
 iwander_sim_test(test_world)
 iwander_sim_test(test_lidar_sim)
 iwander_sim_test(test_omni_base)
+iwander_sim_test(test_walker_simulation)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
 add_executable(test_scan_fusion perception/test_scan_fusion.cpp)

@@ -1,0 +1,58 @@
+// Whole trials in the simulator: the paper's unforeseen-obstacle task with a blindfolded user.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "iwander_cbmpc/sim/walker_simulation.h"
+
+namespace {
+
+using namespace iwander_cbmpc::sim;
+
+WorldFile world(const std::string& name) {
+  return loadWorldFile(std::string(IWANDER_WORLDS_DIR) + "/" + name + ".yaml");
+}
+
+TEST(WalkerSimulation, AdmittanceBaselineHitsTheFrontObstacle) {
+  // The paper saw 12 of 12 AC trials collide with the Front obstacle.
+  TrialSettings s;
+  s.controller = ControllerKind::kAdmittance;
+  const TrialResult r = runTrial(world("ab_front"), s);
+  EXPECT_GE(r.collisions, 1);
+}
+
+TEST(WalkerSimulation, FreeSpaceBothReachB) {
+  for (ControllerKind kind : {ControllerKind::kCbmpc, ControllerKind::kAdmittance}) {
+    TrialSettings s;
+    s.controller = kind;
+    s.cbmpc.solver.max_solve_time_s = 2.0;
+    const TrialResult r = runTrial(world("ab_none"), s);
+    EXPECT_TRUE(r.reached_goal) << toString(kind);
+    EXPECT_EQ(r.collisions, 0) << toString(kind);
+    EXPECT_NEAR(r.path_length, 4.86, 0.3) << toString(kind);  // A to B is about 5 m
+  }
+}
+
+TEST(WalkerSimulation, ReproducibleFromTheSeed) {
+  TrialSettings s;
+  s.controller = ControllerKind::kCbmpc;
+  s.cbmpc.solver.max_solve_time_s = 2.0;
+  s.timeout_s = 5.0;
+  const TrialResult a = runTrial(world("ab_front"), s);
+  const TrialResult b = runTrial(world("ab_front"), s);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t k = 0; k < a.trajectory.size(); ++k) {
+    EXPECT_EQ(a.trajectory[k], b.trajectory[k]) << "period " << k;
+  }
+  s.seed = 7;
+  const TrialResult c = runTrial(world("ab_front"), s);
+  EXPECT_NE(a.trajectory.back(), c.trajectory.back()) << "another seed, another noise";
+}
+
+TEST(WalkerSimulation, BlindfoldedUserNeedsAGoal) {
+  WorldFile w = world("ab_none");
+  w.has_goal = false;
+  EXPECT_THROW(runTrial(w, TrialSettings()), std::invalid_argument);
+}
+
+}  // namespace
