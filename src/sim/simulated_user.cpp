@@ -170,11 +170,12 @@ void SimulatedUser::wish(double time_s, const WorldPose& pose, Eigen::Vector2d& 
       mode_ = Mode::kWalking;
       blocked_s_ = 0.0;
     } else {
-      const int halves = std::max(1, static_cast<int>(std::ceil(
-                                         settings_.probe_duration_s / half_period - 1e-9)));
-      const int j = std::min(halves - 1, static_cast<int>(std::floor(since / half_period)));
-      const double side = (j % 2 == 0) ? 1.0 : -1.0;  // left first
-      const double lateral = side * settings_.probe_amplitude * (j + 1) / halves;
+      // A person who meets an unseen obstacle sidesteps one way and keeps going that way for a
+      // while; alternating within one episode would cancel out and never get around it. The
+      // episodes alternate: the first to the left, the next to the right, and so on.
+      (void)half_period;
+      const double side = (probe_count_ % 2 == 1) ? 1.0 : -1.0;
+      const double lateral = side * settings_.probe_amplitude;
       const Eigen::Vector2d left(-direction.y(), direction.x());
       speed = std::min(speed, settings_.probe_forward_ratio * settings_.preferred_speed);
       velocity = speed * direction + lateral * left;

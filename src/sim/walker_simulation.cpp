@@ -30,13 +30,28 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
 
   CbmpcController cbmpc(s.cbmpc);
   VariableAdmittance baseline(s.admittance, s.cbmpc.footprint, s.cbmpc.ocp.input_limit);
+  const LegModel legs;
   perception::FusionSettings fusion_settings;
   fusion_settings.footprint = s.cbmpc.footprint;
   fusion_settings.max_points = s.cbmpc.ocp.max_obstacles;
+  // The user's legs move with the walker: they are self hits, not obstacles (the OCP takes
+  // every point as static in the start frame, so a leg on the rear face would forbid turning
+  // and backing up). One box around both legs, 2 cm larger than the leg circles.
+  if (legs.enabled) {
+    constexpr double kPad = 0.02;
+    const double r = legs.radius + kPad;
+    perception::SelfHitBox box;
+    box.min = Eigen::Vector3d(std::min(legs.left.x(), legs.right.x()) - r,
+                              std::min(legs.left.y(), legs.right.y()) - r,
+                              -std::numeric_limits<double>::infinity());
+    box.max = Eigen::Vector3d(std::max(legs.left.x(), legs.right.x()) + r,
+                              std::max(legs.left.y(), legs.right.y()) + r,
+                              std::numeric_limits<double>::infinity());
+    fusion_settings.self_hit_boxes.push_back(box);
+  }
   perception::ScanFusion fusion(fusion_settings);
   LidarSim front(frontRightLidar(), s.seed * 2u + 1u);
   LidarSim rear(rearLeftLidar(), s.seed * 2u + 2u);
-  const LegModel legs;
   SimulatedUserSettings user_settings = s.user;
   user_settings.seed = s.seed;
   SimulatedUser user = blindfolded ? SimulatedUser::blindfolded(user_settings, world.goal)

@@ -229,26 +229,20 @@ TEST(SimulatedUser, BlindfoldedUserBlockedProbesSidewaysThenResumes) {
   EXPECT_EQ(user.mode(), Mode::kProbing);  // blocked_time_s = 1.5 s
   EXPECT_EQ(user.probeCount(), 1);
 
-  // Half periods of 1.25 s from t_p = t0 + 1.5: left 0.125, right 0.25, left 0.375, right 0.5 m/s
-  // of lateral intention, i.e. (K_v + D_ff) times that: +-7.5, 15, 22.5, 30 N of lateral target
-  // force at rest, reached only partly: the intention changes at most F_max / m = 0.86 m/s^2 and
-  // the push lags by tau_r.
+  // One episode pushes steadily to one side (the first to the left) with probe_amplitude =
+  // 0.5 m/s of lateral intention, i.e. up to (K_v + D_ff) 0.5 = 30 N of lateral target force at
+  // rest, reached only partly: the intention changes at most F_max / m = 0.86 m/s^2 and the push
+  // lags by tau_r. It never pushes to the other side within the episode.
   const double tp = kT0 + 1.5;
-  std::vector<double> peak(4, 0.0);
+  double peak = 0.0;
   double t = kT0 + 1.6;
-  for (int j = 0; j < 4; ++j) {
-    const double end = tp + 1.25 * (j + 1);
-    for (; t < end - 1e-9; t += 0.01) {
-      const double fy = user.wrench(t, pose, Input::Zero()).y();
-      const double side = (j % 2 == 0) ? 1.0 : -1.0;
-      peak[j] = std::max(peak[j], side * fy);
-    }
+  for (; t < tp + 4.9; t += 0.01) {
+    const double fy = user.wrench(t, pose, Input::Zero()).y();
+    EXPECT_GE(fy, -1e-9) << "pushed right at " << t - tp << " s into a left episode";
+    peak = std::max(peak, fy);
   }
-  const double target[4] = {7.5, 15.0, 22.5, 30.0};
-  for (int j = 0; j < 4; ++j) {
-    EXPECT_GT(peak[j], 0.6 * target[j]) << "half period " << j;
-    EXPECT_LT(peak[j], target[j] + 1e-6) << "half period " << j;
-  }
+  EXPECT_GT(peak, 0.6 * 30.0);
+  EXPECT_LT(peak, 30.0 + 1e-6);
   // The forward push while probing: probe_forward_ratio v_pref (K_v + D_ff) = 14.4 N.
   EXPECT_NEAR(user.wrench(t, pose, Input::Zero()).x(), 14.4, 1.0);
 
@@ -256,13 +250,16 @@ TEST(SimulatedUser, BlindfoldedUserBlockedProbesSidewaysThenResumes) {
   hold(user, t, tp + 5.0 + 1.2, pose);
   w = user.wrench(tp + 5.0 + 1.21, pose, Input::Zero());
   EXPECT_EQ(user.mode(), Mode::kWalking);
-  // The last lateral intention (-0.5 m/s) takes 0.58 s to unwind, then the lag leaves
+  // The last lateral intention (+0.5 m/s) takes 0.58 s to unwind, then the lag leaves
   // exp(-0.63 / 0.3) = 12 % of the ~25 N reached: a few newtons, dying out.
   EXPECT_NEAR(w.y(), 0.0, 4.0);
   EXPECT_GT(w.x(), 40.0);
   hold(user, tp + 5.0 + 1.21, tp + 5.0 + 1.6, pose);
   EXPECT_EQ(user.mode(), Mode::kProbing);
   EXPECT_EQ(user.probeCount(), 2);
+  // The second episode goes to the right.
+  const Wrench later = hold(user, tp + 5.0 + 1.6, tp + 5.0 + 3.5, pose);
+  EXPECT_LT(later.y(), -10.0);
 }
 
 TEST(SimulatedUser, BlindfoldedUserWhoseWalkerFollowsNeverProbes) {

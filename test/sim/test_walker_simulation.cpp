@@ -13,12 +13,18 @@ WorldFile world(const std::string& name) {
   return loadWorldFile(std::string(IWANDER_WORLDS_DIR) + "/" + name + ".yaml");
 }
 
-TEST(WalkerSimulation, AdmittanceBaselineHitsTheFrontObstacle) {
-  // The paper saw 12 of 12 AC trials collide with the Front obstacle.
-  TrialSettings s;
-  s.controller = ControllerKind::kAdmittance;
-  const TrialResult r = runTrial(world("ab_front"), s);
-  EXPECT_GE(r.collisions, 1);
+TEST(WalkerSimulation, CbmpcReachesBPastTheFrontObstacleWithoutCollision) {
+  for (unsigned seed : {1u, 2u}) {
+    TrialSettings s;
+    s.controller = ControllerKind::kCbmpc;
+    s.cbmpc.solver.max_solve_time_s = 2.0;  // timing belongs to the benchmarks
+    s.seed = seed;
+    const TrialResult r = runTrial(world("ab_front"), s);
+    EXPECT_TRUE(r.reached_goal) << "seed " << seed << ": " << r.duration_s << " s";
+    EXPECT_EQ(r.collisions, 0) << "seed " << seed;
+    EXPECT_GT(r.min_clearance, 0.0) << "seed " << seed;
+    EXPECT_EQ(r.fallbacks, 0) << "seed " << seed << ": " << r.last_fallback;
+  }
 }
 
 TEST(WalkerSimulation, FreeSpaceBothReachB) {
