@@ -69,6 +69,15 @@ std::vector<SettingsViolation> FusionSettings::validate() const {
   checkPositive(out, "footprint.half_length", footprint.half_length);
   checkPositive(out, "footprint.half_width", footprint.half_width);
   checkPositive(out, "max_range", max_range);
+  if (!(std::isfinite(near_distance) && near_distance >= 0.0)) {
+    out.push_back({"near_distance", "must be finite and >= 0 [m]"});
+  }
+  if (!(std::isfinite(near_spacing) && near_spacing > 0.0)) {
+    out.push_back({"near_spacing", "must be finite and > 0 [m]"});
+  }
+  if (!(std::isfinite(too_close_range) && too_close_range >= 0.0)) {
+    out.push_back({"too_close_range", "must be finite and >= 0 [m]"});
+  }
   if (!(std::isfinite(max_mount_offset) && max_mount_offset >= 0.0)) {
     addViolation(out, "max_mount_offset", max_mount_offset, "must be finite and >= 0 [m]");
   }
@@ -258,7 +267,10 @@ ScanError ScanFusion::addScan(const LaserScan& scan, const MountPose& mount) {
         continue;
       }
       ++counters_.too_close;
-      r = scan.range_min;
+      // The obstacle is somewhere in [0, range_min]; the walker's LiDARs sit on the footprint's
+      // corners, so placing it at range_min would hide up to range_min of proximity right where
+      // the footprint is. too_close_range puts it near the sensor instead (conservative).
+      r = std::min(settings_.too_close_range, scan.range_min);
     } else {
       r = raw;
       if (!(r >= scan.range_min && r <= range_limit)) {
@@ -314,20 +326,39 @@ void ScanFusion::thin() {
   for (const int i : nearest_in_voxel_) {
     candidates_.emplace_back(rank_[static_cast<std::size_t>(i)], i);
   }
+  // Points within near_distance of the footprint all compete, not only one per voxel: there a
+  // footprint corner can reach between two points a voxel apart, so they are thinned finer.
+  // (Ranks are signed squared clearances: points inside the footprint are near too.)
+  const bool fine = settings_.near_distance > 0.0;
+  const double near_sq = settings_.near_distance * settings_.near_distance;
+  for (std::size_t i = 0; fine && i < fused_.size(); ++i) {
+    if (rank_[i] < near_sq && nearest_in_voxel_[static_cast<std::size_t>(voxel_of_point_[i])] !=
+                                  static_cast<int>(i)) {
+      candidates_.emplace_back(rank_[i], static_cast<int>(i));
+    }
+  }
   std::sort(candidates_.begin(), candidates_.end());
 
   // Greedy spacing, nearest first. Points of neighbouring voxels can be closer than a voxel;
   // the nearer one wins. A point's fate depends only on the points before it, so stopping at
   // max_points gives exactly the max_points nearest of the fully thinned set.
   const double min_distance_sq = settings_.voxel_size * settings_.voxel_size;
+  const double near_spacing_sq = settings_.near_spacing * settings_.near_spacing;
   const auto max_points = static_cast<std::size_t>(settings_.max_points);
+  near_kept_.clear();
   for (const auto& candidate : candidates_) {
     if (obstacles_.size() == max_points) break;
     const Point2& p = fused_[static_cast<std::size_t>(candidate.second)];
-    const bool spaced = std::all_of(obstacles_.begin(), obstacles_.end(), [&](const Point2& q) {
-      return (p - q).squaredNorm() >= min_distance_sq;
-    });
-    if (spaced) obstacles_.push_back(p);
+    const bool near = fine && candidate.first < near_sq;
+    bool spaced = true;
+    for (std::size_t j = 0; spaced && j < obstacles_.size(); ++j) {
+      const double limit = near && near_kept_[j] ? near_spacing_sq : min_distance_sq;
+      spaced = (p - obstacles_[j]).squaredNorm() >= limit;
+    }
+    if (spaced) {
+      obstacles_.push_back(p);
+      near_kept_.push_back(near);
+    }
   }
   counters_.points_out += obstacles_.size();
 }

@@ -177,18 +177,28 @@ TEST(ScanFusion, BeamsProjectThroughARotatedTranslatedMount) {
   expectPoint(fusion.fused()[2], 0.5, 2.0);
 }
 
-TEST(ScanFusion, MinusInfinityIsAnObstacleAtRangeMin) {
+TEST(ScanFusion, MinusInfinityIsAnObstacleNextToTheSensor) {
   ScanFusion fusion{FusionSettings()};
-  // Beam 0 deg of the front-right sensor points along base -y; range_min = 0.1 puts the
-  // too-close obstacle at (0.45, -0.50), 0.10 m from the right face.
+  // Beam 0 deg of the front-right sensor points along base -y. The obstacle is nearer than
+  // range_min = 0.1; the default too_close_range puts it 1 mm out along the beam, at
+  // (0.45, -0.401): 1 mm from the right face, not range_min.
   ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {-kInff, 3.0f}, 0.1, 5.0), kFrontRight),
             ScanError::kOk);
   ASSERT_EQ(fusion.fused().size(), 2u);
-  expectPoint(fusion.fused()[0], 0.45, -0.50);
+  expectPoint(fusion.fused()[0], 0.45, -0.401);
   EXPECT_EQ(fusion.counters().too_close, 1u);
   const PointList& obstacles = fusion.obstacles();
   ASSERT_EQ(obstacles.size(), 2u);
-  expectPoint(obstacles[0], 0.45, -0.50);  // and it is the nearest one
+  expectPoint(obstacles[0], 0.45, -0.401);  // and it is the nearest one
+}
+
+TEST(ScanFusion, MinusInfinityAtRangeMinWhenAskedForTheLiteralReading) {
+  FusionSettings settings;
+  settings.too_close_range = 1.0;  // >= range_min: REP 117 read literally
+  ScanFusion fusion(settings);
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {-kInff, 3.0f}, 0.1, 5.0), kFrontRight),
+            ScanError::kOk);
+  expectPoint(fusion.fused()[0], 0.45, -0.50);
 }
 
 TEST(ScanFusion, NaNAndPlusInfinityAreDropped) {
@@ -400,6 +410,7 @@ TEST(ScanFusion, SelectionReturnsTheMaxPointsNearestNearestFirst) {
 TEST(ScanFusion, MatchesABruteForceReferenceOnScatteredPoints) {
   FusionSettings settings;
   settings.max_points = 60;
+  settings.near_distance = 0.0;  // plain voxel thinning; the near rule has its own test below
   ScanFusion fusion{settings};
   // Both paper mounts and one at the centre (its short beams end inside the footprint), ranges
   // scattered over 0.02 .. 4 m by a fixed LCG: points inside, beside and far from the footprint,
@@ -452,6 +463,32 @@ TEST(ScanFusion, MatchesABruteForceReferenceOnScatteredPoints) {
     EXPECT_EQ(obstacles[k], expected[k]) << "obstacle " << k;
   }
   EXPECT_LT(cbf.clearance(obstacles.front()), 0.0);  // the scene does reach inside
+}
+
+TEST(ScanFusion, PointsNearTheFootprintAreThinnedFiner) {
+  // A dense line of points 2 cm in front of the front face (inside near_distance = 5 cm) and a
+  // dense line 30 cm out: near points are kept 1 cm apart (a footprint corner cannot slip
+  // between them), far ones 10 cm apart as usual.
+  FusionSettings settings = wideSettings();
+  settings.max_points = 200;
+  ScanFusion fusion(settings);
+  for (int i = 0; i <= 80; ++i) {
+    const double y = -0.4 + 0.01 * i;
+    ASSERT_EQ(addPoint(fusion, 0.47, y, 0.3f), ScanError::kOk);
+    ASSERT_EQ(addPoint(fusion, 0.75, y, 0.3f), ScanError::kOk);
+  }
+  const PointList& obstacles = fusion.obstacles();
+  int near = 0;
+  int far = 0;
+  for (const Point2& p : obstacles) (p.x() < 0.5 ? near : far) += 1;
+  EXPECT_GE(near, 60) << "near points thinned to 1 cm, not 10 cm";
+  EXPECT_LE(far, 9) << "far points keep the 10 cm spacing";
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    for (std::size_t j = i + 1; j < obstacles.size(); ++j) {
+      const bool both_near = obstacles[i].x() < 0.5 && obstacles[j].x() < 0.5;
+      EXPECT_GE((obstacles[i] - obstacles[j]).norm(), both_near ? 0.01 - 1e-9 : 0.10 - 1e-9);
+    }
+  }
 }
 
 TEST(ScanFusion, SelfHitBoxesRemovePointsAtTheirHeight) {

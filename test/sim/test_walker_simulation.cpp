@@ -27,6 +27,20 @@ TEST(WalkerSimulation, CbmpcReachesBPastTheFrontObstacleWithoutCollision) {
   }
 }
 
+TEST(WalkerSimulation, CbmpcPassesTheDiagonalObstaclesWithoutContact) {
+  // The 45 deg L box touched the footprint's front-right corner until -Inf returns were placed
+  // next to the sensor and points near the footprint were thinned finer (scan_fusion.h).
+  for (const char* name : {"ab_45l", "ab_45r"}) {
+    TrialSettings s;
+    s.controller = ControllerKind::kCbmpc;
+    s.cbmpc.solver.max_solve_time_s = 2.0;
+    const TrialResult r = runTrial(world(name), s);
+    EXPECT_TRUE(r.reached_goal) << name;
+    EXPECT_EQ(r.collisions, 0) << name;
+    EXPECT_GT(r.min_clearance, 0.0) << name;
+  }
+}
+
 TEST(WalkerSimulation, FreeSpaceBothReachB) {
   for (ControllerKind kind : {ControllerKind::kCbmpc, ControllerKind::kAdmittance}) {
     TrialSettings s;

@@ -13,9 +13,10 @@
 // Range semantics, REP 117 (ROS-NOTES "Data semantics that matter for safety"):
 //   NaN                         invalid measurement: dropped
 //   +Inf                        no return within range: dropped
-//   -Inf                        "too close to measure": an obstacle AT range_min, KEPT. The usual
-//                               range_min <= r <= range_max filter drops it and with it the
-//                               nearest obstacle. (Dropped only if range_min > max_range.)
+//   -Inf                        "too close to measure": an obstacle nearer than range_min, KEPT,
+//                               placed at min(too_close_range, range_min) (default 1 mm) along
+//                               the beam. The usual range_min <= r <= range_max filter drops it
+//                               and with it the nearest obstacle. (Dropped only if range_min > max_range.)
 //   finite, outside [range_min, min(range_max, max_range)]: dropped
 // A malformed scan is rejected whole (never partly used) and counted under its ScanError.
 //
@@ -84,6 +85,19 @@ struct FusionSettings {
   /// A mount farther than this from the base origin is rejected as a tf error [m]; together with
   /// max_range it bounds the voxel grid. Not in the paper: the walker's corners are 0.6 m away.
   double max_mount_offset = 2.0;
+  /// Where a -Inf ("too close to measure") beam puts its obstacle along the beam: at
+  /// min(too_close_range, range_min) from the sensor [m]. REP 117 only says the obstacle is
+  /// nearer than range_min. With the paper's LiDARs on the footprint corners, the literal
+  /// "at range_min" reading hid a box touching a corner in simulation (the fused point sat 2 cm
+  /// out while the box was 0.8 mm away); 1 mm keeps the beam's direction and the proximity.
+  /// Set it >= range_min for the literal reading.
+  double too_close_range = 0.001;
+  /// Points nearer than this to the footprint are thinned to near_spacing among themselves
+  /// instead of voxel_size [m]. Not in the paper: at 0.10 m spacing a footprint corner facing a
+  /// diagonal surface reaches up to about 5 cm between two points (seen in simulation with a
+  /// box 45 deg to the left). near_distance = 0 restores plain thinning.
+  double near_distance = 0.05;
+  double near_spacing = 0.01;  ///< [m]
 
   /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]").
   std::vector<SettingsViolation> validate() const;
@@ -194,6 +208,7 @@ class ScanFusion {
   std::vector<int> voxel_of_point_;
   std::vector<int> nearest_in_voxel_;  ///< index into fused_ per voxel
   std::vector<std::pair<double, int>> candidates_;  ///< (rank, index into fused_)
+  std::vector<bool> near_kept_;  ///< per kept obstacle: within near_distance
   PointList obstacles_;
   bool thinned_ = true;
   double oldest_stamp_s_;
