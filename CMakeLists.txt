@@ -97,7 +97,7 @@ option(IWANDER_BUILD_ROS "Build the ROS 1 nodes" ON)
 if(IWANDER_BUILD_ROS)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(ROS REQUIRED IMPORTED_TARGET roscpp tf2_ros sensor_msgs geometry_msgs
-    nav_msgs visualization_msgs diagnostic_updater)
+    nav_msgs visualization_msgs diagnostic_updater std_msgs)
   # roslaunch and rostest find executables under lib/<pkg> of a prefix holding a .catkin file:
   # the build tree is laid out like an install space so the tests run from it.
   set(IWANDER_NODE_DIR ${PROJECT_BINARY_DIR}/lib/iwander_cbmpc)
@@ -108,8 +108,12 @@ if(IWANDER_BUILD_ROS)
     PkgConfig::ROS)
   set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_controller_node)
+  add_executable(cbmpc_simulator_node src/ros/simulator_node.cpp)
+  target_link_libraries(cbmpc_simulator_node PRIVATE iwander_cbmpc_sim PkgConfig::ROS)
+  set_target_properties(cbmpc_simulator_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
+  iwander_warnings(cbmpc_simulator_node)
   file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")
-  install(TARGETS cbmpc_controller_node RUNTIME DESTINATION lib/iwander_cbmpc)
+  install(TARGETS cbmpc_controller_node cbmpc_simulator_node RUNTIME DESTINATION lib/iwander_cbmpc)
   # An empty .catkin marks the prefix as a space in which roslaunch looks for lib/<pkg>.
   install(FILES ${PROJECT_BINARY_DIR}/.catkin DESTINATION .)
   install(DIRECTORY launch config rviz DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc

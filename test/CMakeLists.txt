@@ -105,7 +105,7 @@ set_tests_properties(test_install_consumer PROPERTIES LABELS "integration")
 # roslaunch (lib/iwander_cbmpc + .catkin), the source tree is the package.
 if(IWANDER_BUILD_ROS)
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
-          future_stamp admittance_forward_push tf_lost
+          future_stamp admittance_forward_push tf_lost sim_front_cbmpc
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc

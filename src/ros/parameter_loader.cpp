@@ -4,6 +4,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -157,6 +158,34 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> double& { return c.admittance_baseline.saturation_distance; }),
       doubleEntry("fusion/voxel_size", [](NodeConfig& c) -> double& { return c.fusion.voxel_size; }),
       doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
+      // One self-hit box in the base frame (the user's legs, frame struts): [x_min, y_min,
+      // x_max, y_max] [m], all heights.
+      {"fusion/self_hit_box",
+       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+         if (v.getType() != XmlRpcValue::TypeArray || v.size() != 4) {
+           why = "expected a list of 4 numbers [x_min, y_min, x_max, y_max]";
+           return false;
+         }
+         double b[4];
+         for (int i = 0; i < 4; ++i) {
+           if (!asDouble(v[i], b[i])) {
+             why = "expected a list of 4 numbers [x_min, y_min, x_max, y_max]";
+             return false;
+           }
+         }
+         perception::SelfHitBox box;
+         box.min = Eigen::Vector3d(b[0], b[1], -std::numeric_limits<double>::infinity());
+         box.max = Eigen::Vector3d(b[2], b[3], std::numeric_limits<double>::infinity());
+         c.fusion.self_hit_boxes.assign(1, box);
+         return true;
+       },
+       [](const NodeConfig& c) {
+         if (c.fusion.self_hit_boxes.empty()) return std::string("none");
+         const auto& b = c.fusion.self_hit_boxes.front();
+         std::ostringstream os;
+         os << "[" << b.min.x() << ", " << b.min.y() << ", " << b.max.x() << ", " << b.max.y() << "]";
+         return os.str();
+       }},
       doubleEntry("watchdog/scan_timeout_s",
                   [](NodeConfig& c) -> double& { return c.watchdog.scan_timeout_s; }),
       doubleEntry("watchdog/wrench_timeout_s",
