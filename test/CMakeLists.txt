@@ -2,62 +2,33 @@
 find_package(GTest REQUIRED)
 find_package(Python3 COMPONENTS Interpreter)
 
-function(iwander_core_test name)
-  add_executable(${name} core/${name}.cpp)
+# One GoogleTest suite: test/<area>/<name>.cpp linked against <library> only, labelled
+# "unit;<area>". The sim suites also get the folder of the shipped world files.
+function(iwander_gtest area name library)
+  add_executable(${name} ${area}/${name}.cpp)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-  target_link_libraries(${name} PRIVATE iwander_cbmpc_core GTest::gtest GTest::gtest_main)
-  iwander_warnings(${name})
-  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
-  set_tests_properties(${name} PROPERTIES LABELS "unit;core")
-endfunction()
-
-iwander_core_test(test_kinematics)
-iwander_core_test(test_footprint_cbf)
-iwander_core_test(test_admittance_reference)
-iwander_core_test(test_ocp_model)
-iwander_core_test(test_settings)
-iwander_core_test(test_braking)
-iwander_core_test(test_cbmpc_controller)
-iwander_core_test(test_closed_loop)
-target_link_libraries(test_closed_loop PRIVATE iwander_cbmpc_sim)
-iwander_core_test(test_variable_admittance)
-iwander_core_test(test_metrics)
-iwander_core_test(test_input_watchdog)
-
-# The simulated user (ROS-free simulator library).
-add_executable(test_simulated_user sim/test_simulated_user.cpp)
-target_include_directories(test_simulated_user PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(test_simulated_user PRIVATE iwander_cbmpc_sim GTest::gtest GTest::gtest_main)
-iwander_warnings(test_simulated_user)
-add_test(NAME test_simulated_user COMMAND test_simulated_user --gtest_color=no)
-set_tests_properties(test_simulated_user PROPERTIES LABELS "unit;sim")
-
-# The simulator core (issue 4): links the sim library; the shipped world files are read from
-# the source tree.
-function(iwander_sim_test name)
-  add_executable(${name} sim/${name}.cpp)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-  target_link_libraries(${name} PRIVATE iwander_cbmpc_sim GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${library} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
   iwander_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
-  set_tests_properties(${name} PROPERTIES LABELS "unit;sim")
+  set_tests_properties(${name} PROPERTIES LABELS "unit;${area}")
 endfunction()
 
-iwander_sim_test(test_world)
-iwander_sim_test(test_lidar_sim)
-iwander_sim_test(test_omni_base)
-iwander_sim_test(test_walker_simulation)
+foreach(suite test_kinematics test_footprint_cbf test_admittance_reference test_ocp_model
+        test_settings test_braking test_cbmpc_controller test_variable_admittance test_metrics
+        test_input_watchdog)
+  iwander_gtest(core ${suite} iwander_cbmpc_core)
+endforeach()
+# The closed-loop suite runs the core in the point world of the sim library.
+iwander_gtest(core test_closed_loop iwander_cbmpc_sim)
+
+foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_walker_simulation)
+  iwander_gtest(sim ${suite} iwander_cbmpc_sim)
+endforeach()
 
 # Scan fusion: links only the perception library (PCL stays behind it).
-add_executable(test_scan_fusion perception/test_scan_fusion.cpp)
-target_include_directories(test_scan_fusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(test_scan_fusion PRIVATE iwander_cbmpc_perception
-  GTest::gtest GTest::gtest_main)
-iwander_warnings(test_scan_fusion)
-add_test(NAME test_scan_fusion COMMAND test_scan_fusion --gtest_color=no)
-set_tests_properties(test_scan_fusion PROPERTIES LABELS "unit;perception")
+iwander_gtest(perception test_scan_fusion iwander_cbmpc_perception)
 
 # The C API: a C99 consumer (compiled as C), a C++ contract suite, and a ctypes driver.
 add_executable(test_capi_c capi/test_capi_c.c)
