@@ -129,6 +129,12 @@ add_executable(cbmpc_demo_closed_loop tools/cbmpc_demo_closed_loop.cpp)
 target_link_libraries(cbmpc_demo_closed_loop PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_demo_closed_loop)
 
+add_executable(cbmpc_sim_trial tools/cbmpc_sim_trial.cpp)
+target_link_libraries(cbmpc_sim_trial PRIVATE iwander_cbmpc_sim)
+target_compile_definitions(cbmpc_sim_trial PRIVATE
+  IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
+iwander_warnings(cbmpc_sim_trial)
+
 add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
 target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_scaling)
@@ -144,7 +150,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iw
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_bench_scaling
+install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_bench_scaling
   cbmpc_bench_scan_fusion
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)

@@ -17,7 +17,7 @@
     <arg name="controller" value="$(arg controller)"/>
     <arg name="rviz" value="$(arg rviz)"/>
   </include>
-  <!-- The simulated user's legs stand at the rear edge, where the rear-left LiDAR sees them:
-       they move with the walker and are self hits, not obstacles. -->
-  <rosparam param="cbmpc_controller/fusion/self_hit_box">[-0.53, -0.23, -0.37, 0.23]</rosparam>
+  <!-- The simulated user's legs stand inside the frame near its rear: they move with the
+       walker and are self hits, not obstacles (the box must lie inside the footprint). -->
+  <rosparam param="cbmpc_controller/fusion/self_hit_box">[-0.41, -0.23, -0.25, 0.23]</rosparam>
 </launch>

@@ -5,6 +5,10 @@
 name: u_corridor
 start: [0.6, 0.0, 0.0]           # x, y, theta [m, m, rad]
 goal: [0.6, 1.3]                 # [m]
+# The sighted user walks the centre line: down the lower leg, across the U turn through the
+# middle of its 1.3 m x 2.6 m end (where the walker can turn: its corners sweep a 0.60 m
+# radius), back up the upper leg.
+route: [[5.35, 0.0], [5.35, 0.65], [5.35, 1.3], [0.6, 1.3]]
 obstacles:
   - {type: wall, from: [0.0, -0.65], to: [6.0, -0.65]}   # outer wall, lower leg and turn
   - {type: wall, from: [6.0, -0.65], to: [6.0, 1.95]}    # end wall of the U turn

@@ -75,6 +75,11 @@ std::vector<SettingsViolation> FusionSettings::validate() const {
   if (!(std::isfinite(near_spacing) && near_spacing > 0.0)) {
     out.push_back({"near_spacing", "must be finite and > 0 [m]"});
   }
+  if (!(std::isfinite(too_close_angular_spacing) && too_close_angular_spacing > 0.0 &&
+        too_close_angular_spacing <= 3.14159265358979323846)) {
+    addViolation(out, "too_close_angular_spacing", too_close_angular_spacing,
+                 "must be in (0, pi] [rad]");
+  }
   if (!(std::isfinite(too_close_range) && too_close_range >= 0.0)) {
     out.push_back({"too_close_range", "must be finite and >= 0 [m]"});
   }
@@ -90,6 +95,20 @@ std::vector<SettingsViolation> FusionSettings::validate() const {
       if (std::isnan(box.max[d])) addViolation(out, prefix + "max" + axis, box.max[d], "is NaN");
       if (box.min[d] > box.max[d]) {
         addViolation(out, prefix + "max" + axis, box.max[d], "must be >= min" + axis + " [m]");
+      }
+    }
+    // A box reaching outside the footprint would hide real obstacles next to the walker, a
+    // blind zone the CBF cannot guard: self hits are only ever inside the frame.
+    const double half[2] = {footprint.half_length, footprint.half_width};
+    for (int d = 0; d < 2; ++d) {
+      const std::string axis = "[" + std::to_string(d) + "]";
+      if (box.min[d] < -half[d]) {
+        addViolation(out, prefix + "min" + axis, box.min[d],
+                     "must be >= " + std::to_string(-half[d]) + ": inside the footprint [m]");
+      }
+      if (box.max[d] > half[d]) {
+        addViolation(out, prefix + "max" + axis, box.max[d],
+                     "must be <= " + std::to_string(half[d]) + ": inside the footprint [m]");
       }
     }
   }
@@ -155,11 +174,14 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   binner_ = std::make_unique<VoxelBinner>(settings.voxel_size, kInitialPointCapacity);
   fused_.reserve(kInitialPointCapacity);
   rank_.reserve(kInitialPointCapacity);
+  too_close_dir_.reserve(kInitialPointCapacity);
   for (auto& directions : beam_directions_) directions.cos_sin.reserve(kInitialPointCapacity / 2);
   voxel_of_point_.reserve(kInitialPointCapacity);
   nearest_in_voxel_.reserve(kInitialPointCapacity);
   candidates_.reserve(kInitialPointCapacity);
   obstacles_.reserve(static_cast<std::size_t>(settings.max_points));
+  near_kept_.reserve(static_cast<std::size_t>(settings.max_points));
+  kept_too_close_dir_.reserve(static_cast<std::size_t>(settings.max_points));
 }
 
 ScanFusion::~ScanFusion() = default;
@@ -278,16 +300,16 @@ ScanError ScanFusion::addScan(const LaserScan& scan, const MountPose& mount) {
         continue;
       }
     }
-    const double sx = r * directions[i].x();
-    const double sy = r * directions[i].y();
-    const Eigen::Vector3d p(mount.x + cos_yaw * sx - sin_yaw * sy,
-                            mount.y + sin_yaw * sx + cos_yaw * sy, mount.z);
+    const Eigen::Vector2d beam(cos_yaw * directions[i].x() - sin_yaw * directions[i].y(),
+                               sin_yaw * directions[i].x() + cos_yaw * directions[i].y());
+    const Eigen::Vector3d p(mount.x + r * beam.x(), mount.y + r * beam.y(), mount.z);
     if (isSelfHit(p)) {
       ++counters_.self_hits;
       continue;
     }
     fused_.emplace_back(p.x(), p.y());
     rank_.push_back(clearanceRank(fused_.back()));
+    too_close_dir_.push_back(std::isinf(raw) ? beam : Eigen::Vector2d::Zero());
     ++counters_.points_in;
     thinned_ = false;
   }
@@ -297,6 +319,7 @@ ScanError ScanFusion::addScan(const LaserScan& scan, const MountPose& mount) {
 void ScanFusion::clear() {
   fused_.clear();
   rank_.clear();
+  too_close_dir_.clear();
   obstacles_.clear();
   thinned_ = true;
   oldest_stamp_s_ = std::numeric_limits<double>::quiet_NaN();
@@ -345,19 +368,33 @@ void ScanFusion::thin() {
   const double min_distance_sq = settings_.voxel_size * settings_.voxel_size;
   const double near_spacing_sq = settings_.near_spacing * settings_.near_spacing;
   const auto max_points = static_cast<std::size_t>(settings_.max_points);
+  // Two too-close points are spaced when their beams differ by the angular spacing (they are
+  // all within too_close_range of a sensor, so distance says nothing about them).
+  const double too_close_cos = std::cos(settings_.too_close_angular_spacing);
   near_kept_.clear();
+  kept_too_close_dir_.clear();
   for (const auto& candidate : candidates_) {
     if (obstacles_.size() == max_points) break;
-    const Point2& p = fused_[static_cast<std::size_t>(candidate.second)];
+    const auto index = static_cast<std::size_t>(candidate.second);
+    const Point2& p = fused_[index];
+    const Eigen::Vector2d& dir = too_close_dir_[index];
+    const bool too_close = dir.x() != 0.0 || dir.y() != 0.0;
     const bool near = fine && candidate.first < near_sq;
     bool spaced = true;
     for (std::size_t j = 0; spaced && j < obstacles_.size(); ++j) {
+      const Eigen::Vector2d& kept_dir = kept_too_close_dir_[j];
+      if (too_close && (kept_dir.x() != 0.0 || kept_dir.y() != 0.0)) {
+        spaced = dir.dot(kept_dir) <= too_close_cos ||
+                 (p - obstacles_[j]).squaredNorm() >= near_spacing_sq;
+        continue;
+      }
       const double limit = near && near_kept_[j] ? near_spacing_sq : min_distance_sq;
       spaced = (p - obstacles_[j]).squaredNorm() >= limit;
     }
     if (spaced) {
       obstacles_.push_back(p);
       near_kept_.push_back(near);
+      kept_too_close_dir_.push_back(dir);
     }
   }
   counters_.points_out += obstacles_.size();

@@ -66,7 +66,6 @@ std::vector<SettingsViolation> SimulatedUserSettings::validate() const {
         blocked_speed_ratio > 0.0 && blocked_speed_ratio < 1.0, "must be in (0, 1)");
   positive("blocked_time_s", blocked_time_s, "[s]");
   nonNegative("probe_amplitude", probe_amplitude, "[m/s]");
-  positive("probe_period_s", probe_period_s, "[s]");
   positive("probe_duration_s", probe_duration_s, "[s]");
   check(out, "probe_forward_ratio", probe_forward_ratio,
         probe_forward_ratio >= 0.0 && probe_forward_ratio <= 1.0, "must be in [0, 1]");
@@ -159,12 +158,14 @@ void SimulatedUser::wish(double time_s, const WorldPose& pose, Eigen::Vector2d& 
       clear_scale = (clearance - settings_.clearance_stop) /
                     (settings_.clearance_slow - settings_.clearance_stop);
     }
-    velocity = speed * clear_scale * direction;
+    // A person turns toward where they are going before walking there: the forward wish
+    // fades with the heading error and is zero at 90 deg and beyond.
+    const double turn_scale = std::max(0.0, std::cos(wrapAngle(heading - pose.z())));
+    velocity = speed * clear_scale * turn_scale * direction;
     return;
   }
 
   if (mode_ == Mode::kProbing) {
-    const double half_period = 0.5 * settings_.probe_period_s;
     const double since = time_s - probe_start_s_;
     if (since >= settings_.probe_duration_s) {
       mode_ = Mode::kWalking;
@@ -173,7 +174,6 @@ void SimulatedUser::wish(double time_s, const WorldPose& pose, Eigen::Vector2d& 
       // A person who meets an unseen obstacle sidesteps one way and keeps going that way for a
       // while; alternating within one episode would cancel out and never get around it. The
       // episodes alternate: the first to the left, the next to the right, and so on.
-      (void)half_period;
       const double side = (probe_count_ % 2 == 1) ? 1.0 : -1.0;
       const double lateral = side * settings_.probe_amplitude;
       const Eigen::Vector2d left(-direction.y(), direction.x());

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/core/variable_admittance.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/sim/lidar_sim.h"
@@ -19,24 +20,50 @@ const char* toString(ControllerKind kind) {
   return kind == ControllerKind::kCbmpc ? "cbmpc" : "admittance";
 }
 
-TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
-  const bool blindfolded = s.waypoints.empty();
-  if (blindfolded && !world.has_goal) {
-    throw std::invalid_argument("world '" + world.name + "' has no goal for a blindfolded user");
+bool parseControllerKind(const std::string& text, ControllerKind& kind) {
+  if (text == "cbmpc") {
+    kind = ControllerKind::kCbmpc;
+  } else if (text == "admittance") {
+    kind = ControllerKind::kAdmittance;
+  } else {
+    return false;
   }
-  const double period = s.cbmpc.ocp.step_s;
-  constexpr int kSubsteps = 4;  // LiDARs and base at 40 Hz, the controller at 1 / T
-  const double dt = period / kSubsteps;
+  return true;
+}
 
-  CbmpcController cbmpc(s.cbmpc);
-  VariableAdmittance baseline(s.admittance, s.cbmpc.footprint, s.cbmpc.ocp.input_limit);
-  const LegModel legs;
-  perception::FusionSettings fusion_settings;
-  fusion_settings.footprint = s.cbmpc.footprint;
-  fusion_settings.max_points = s.cbmpc.ocp.max_obstacles;
-  // The user's legs move with the walker: they are self hits, not obstacles (the OCP takes
-  // every point as static in the start frame, so a leg on the rear face would forbid turning
-  // and backing up). One box around both legs, 2 cm larger than the leg circles.
+const char* toString(UserBehaviour behaviour) {
+  return behaviour == UserBehaviour::kBlindfolded ? "blindfolded" : "sighted";
+}
+
+bool parseUserBehaviour(const std::string& text, UserBehaviour& behaviour) {
+  if (text == "blindfolded") {
+    behaviour = UserBehaviour::kBlindfolded;
+  } else if (text == "sighted") {
+    behaviour = UserBehaviour::kSighted;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double rank = std::ceil(q * static_cast<double>(values.size())) - 1.0;
+  const auto index = static_cast<std::size_t>(
+      std::clamp(rank, 0.0, static_cast<double>(values.size() - 1)));
+  return values[index];
+}
+
+namespace {
+
+// The user's legs move with the walker: they are self hits, not obstacles (the OCP takes every
+// point as static in the start frame, so a leg on the rear face would forbid turning and
+// backing up). One box around both legs, 2 cm larger than the leg circles.
+perception::FusionSettings fusionFor(const TrialSettings& s, const LegModel& legs) {
+  perception::FusionSettings fusion;
+  fusion.footprint = s.cbmpc.footprint;
+  fusion.max_points = s.cbmpc.ocp.max_obstacles;
   if (legs.enabled) {
     constexpr double kPad = 0.02;
     const double r = legs.radius + kPad;
@@ -47,58 +74,135 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
     box.max = Eigen::Vector3d(std::max(legs.left.x(), legs.right.x()) + r,
                               std::max(legs.left.y(), legs.right.y()) + r,
                               std::numeric_limits<double>::infinity());
-    fusion_settings.self_hit_boxes.push_back(box);
+    fusion.self_hit_boxes.push_back(box);
   }
-  perception::ScanFusion fusion(fusion_settings);
+  return fusion;
+}
+
+int guardedFaces(const FootprintCbf& cbf, const PointList& points) {
+  int mask = 0;
+  for (const Point2& p : points) {
+    if (cbf.barrier(p) < kGuardDistance) mask |= 1 << cbf.activeFace(p);
+  }
+  return mask;
+}
+
+}  // namespace
+
+TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
+  const bool blindfolded = s.behaviour == UserBehaviour::kBlindfolded;
+  if (!world.has_goal) {
+    throw std::invalid_argument("world '" + world.name + "' has no goal B");
+  }
+  if (!blindfolded && world.route.empty()) {
+    throw std::invalid_argument("world '" + world.name + "' has no route for a sighted user");
+  }
+  const double period = s.cbmpc.ocp.step_s;
+  constexpr int kSubsteps = 4;  // LiDARs and base at 40 Hz, the controller at 1 / T
+  const double dt = period / kSubsteps;
+
+  CbmpcController cbmpc(s.cbmpc);
+  VariableAdmittance baseline(s.admittance, s.cbmpc.footprint, s.cbmpc.ocp.input_limit);
+  const FootprintCbf cbf(s.cbmpc.footprint);
+  const LegModel legs;
+  perception::ScanFusion fusion(fusionFor(s, legs));
   LidarSim front(frontRightLidar(), s.seed * 2u + 1u);
   LidarSim rear(rearLeftLidar(), s.seed * 2u + 2u);
   SimulatedUserSettings user_settings = s.user;
   user_settings.seed = s.seed;
-  SimulatedUser user = blindfolded ? SimulatedUser::blindfolded(user_settings, world.goal)
-                                   : SimulatedUser::sighted(user_settings, s.waypoints, {});
+  const World& obstacles_world = world.world;
+  const FootprintSettings footprint = s.cbmpc.footprint;
+  SimulatedUser user =
+      blindfolded
+          ? SimulatedUser::blindfolded(user_settings, world.goal)
+          : SimulatedUser::sighted(
+                user_settings, world.route,
+                [&obstacles_world, footprint](const WorldPose& pose, const Eigen::Vector2d& d) {
+                  return clearanceAhead(obstacles_world, footprint, pose, d);
+                });
   OmniBase base(s.base, s.cbmpc.footprint, world.start, s.start_time_s);
 
   TrialResult r;
-  r.min_clearance = std::numeric_limits<double>::infinity();
+  r.goal = world.goal;
+  r.min_clearance = obstacles_world.clearance(base.pose(), footprint);
   double t = s.start_time_s;
   Wrench wrench = user.wrench(t, base.pose(), base.velocity());
   Input command = Input::Zero();
+  std::vector<MetricSample> metric_samples;
   const int periods = static_cast<int>(std::ceil(s.timeout_s / period));
+  const std::size_t expected = static_cast<std::size_t>(periods) * kSubsteps + 1;
+  metric_samples.reserve(expected);
+  if (s.record_samples) r.samples.reserve(expected);
+  r.trajectory.reserve(static_cast<std::size_t>(periods));
+  r.solve_times_ms.reserve(static_cast<std::size_t>(periods));
+
+  const auto record = [&](const TrialSample& sample) {
+    MetricSample m;
+    m.time_s = sample.time_s;
+    m.wrench = sample.wrench;
+    m.velocity = sample.velocity;
+    metric_samples.push_back(m);
+    if (s.record_samples) r.samples.push_back(sample);
+  };
+  TrialSample sample;
+  sample.pose = base.pose();
+  sample.wrench = wrench;
+  sample.clearance = r.min_clearance;
+  record(sample);
+
   for (int k = 0; k < periods && !user.reachedGoal(); ++k) {
     fusion.clear();
-    fusion.addScan(front.scan(world.world, base.pose(), legs, t), front.settings().mount);
-    fusion.addScan(rear.scan(world.world, base.pose(), legs, t), rear.settings().mount);
-    const PointList& obstacles = fusion.obstacles();
+    fusion.addScan(front.scan(obstacles_world, base.pose(), legs, t), front.settings().mount);
+    fusion.addScan(rear.scan(obstacles_world, base.pose(), legs, t), rear.settings().mount);
+    const PointList& points = fusion.obstacles();
+    sample = TrialSample();
     if (s.controller == ControllerKind::kCbmpc) {
       StepInput in;
       in.wrench = wrench;
       in.velocity = base.velocity();
-      in.obstacles = obstacles;
+      in.obstacles = points;
       const StepResult& step = cbmpc.step(in);
       command = step.command;
       r.max_slack = std::max(r.max_slack, step.max_slack);
+      sample.slack = step.max_slack;
+      sample.solve_time_ms = 1e3 * step.solve_time_s;
+      sample.active_faces = guardedFaces(cbf, points);
       if (step.outcome == StepOutcome::kFallback) {
         ++r.fallbacks;
+        sample.fallback = true;
         r.last_fallback = std::string(toString(step.reason)) + ": " + step.message;
       }
-      r.solve_times_ms.push_back(1e3 * step.solve_time_s);
+      r.solve_times_ms.push_back(sample.solve_time_ms);
     } else {
-      command = baseline.step(base.velocity(), wrench, obstacles, period);
+      const auto started = std::chrono::steady_clock::now();
+      command = baseline.step(base.velocity(), wrench, points, period);
+      sample.solve_time_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+              .count();
+      r.solve_times_ms.push_back(sample.solve_time_ms);
     }
+    sample.command = command;
     for (int j = 0; j < kSubsteps; ++j) {
       const WorldPose before = base.pose();
-      base.step(world.world, command, dt);
+      base.step(obstacles_world, command, dt);
       t += dt;
       r.path_length += (base.pose().head<2>() - before.head<2>()).norm();
-      r.min_clearance = std::min(r.min_clearance,
-                                 world.world.clearance(base.pose(), s.cbmpc.footprint));
+      sample.clearance = obstacles_world.clearance(base.pose(), footprint);
+      r.min_clearance = std::min(r.min_clearance, sample.clearance);
       wrench = user.wrench(t, base.pose(), base.velocity());
+      sample.time_s = t - s.start_time_s;
+      sample.pose = base.pose();
+      sample.velocity = base.velocity();
+      sample.wrench = wrench;
+      record(sample);
     }
     r.trajectory.push_back(base.pose());
   }
   r.reached_goal = user.reachedGoal();
   r.duration_s = t - s.start_time_s;
-  r.collisions = static_cast<int>(base.collisions().size());
+  r.collisions = base.collisions();
+  r.final_distance_to_goal = (base.pose().head<2>() - world.goal).norm();
+  if (metric_samples.size() >= 2) r.metrics = computeTrialMetrics(metric_samples);
   return r;
 }
 

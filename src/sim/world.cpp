@@ -427,7 +427,8 @@ WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source
     throw WorldFileError(source + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw WorldFileError(source + ": expected a map at the top level");
-  checkKeys(root, {"name", "start", "goal", "obstacles"}, {"name", "start"}, source, "top level");
+  checkKeys(root, {"name", "start", "goal", "route", "obstacles"}, {"name", "start"}, source,
+            "top level");
   WorldFile file;
   if (!root["name"].IsScalar() || root["name"].Scalar().empty()) {
     fail(source, "name", "expected a non-empty string");
@@ -438,6 +439,19 @@ WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source
     file.goal = readPoint(root["goal"], source, "goal");
     file.has_goal = true;
   }
+  if (root["route"]) {
+    const YAML::Node route = root["route"];
+    if (!route.IsSequence() || route.size() == 0) {
+      fail(source, "route", "expected a non-empty sequence of [x, y] points");
+    }
+    for (std::size_t i = 0; i < route.size(); ++i) {
+      file.route.push_back(readPoint(route[i], source, "route[" + std::to_string(i) + "]"));
+    }
+    if (!file.has_goal) fail(source, "route", "a route needs the goal it ends at");
+    if ((file.route.back() - file.goal).norm() > 1e-9) {
+      fail(source, "route", "the last point must be the goal");
+    }
+  }
   if (root["obstacles"]) {
     const YAML::Node obstacles = root["obstacles"];
     if (!obstacles.IsSequence()) fail(source, "obstacles", "expected a sequence");
@@ -446,6 +460,52 @@ WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source
     }
   }
   return file;
+}
+
+double clearanceAhead(const World& world, const FootprintSettings& footprint,
+                      const WorldPose& pose, const Eigen::Vector2d& direction, double max_range) {
+  constexpr double kSpacing = 0.05;  // [m]
+  const double c = std::cos(pose.z());
+  const double s = std::sin(pose.z());
+  const auto toWorld = [&](double bx, double by) {
+    return Point2(pose.x() + c * bx - s * by, pose.y() + s * bx + c * by);
+  };
+  const Eigen::Vector2d body_dir(c * direction.x() + s * direction.y(),
+                                 -s * direction.x() + c * direction.y());
+  const double a = footprint.half_length;
+  const double b = footprint.half_width;
+  double nearest = std::numeric_limits<double>::infinity();
+  // Face f: outward normal n, points p(t) for t in [-1, 1] along it.
+  const struct { double nx, ny; } faces[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (const auto& f : faces) {
+    if (f.nx * body_dir.x() + f.ny * body_dir.y() <= 0.0) continue;
+    const double half = f.nx != 0.0 ? b : a;
+    const int n = std::max(1, static_cast<int>(std::ceil(2.0 * half / kSpacing)));
+    for (int i = 0; i <= n; ++i) {
+      const double t = -half + 2.0 * half * i / n;
+      const Point2 origin = f.nx != 0.0 ? toWorld(f.nx * a, t) : toWorld(t, f.ny * b);
+      nearest = std::min(nearest, world.rayCast(origin, direction, max_range));
+    }
+  }
+  return nearest;
+}
+
+WorldFile reversed(const WorldFile& file) {
+  if (!file.has_goal) throw std::invalid_argument("world '" + file.name + "' has no goal to start from");
+  WorldFile out = file;
+  out.name = file.name + "_reversed";
+  out.goal = file.start.head<2>();
+  out.route.clear();
+  if (!file.route.empty()) {
+    out.route.assign(file.route.rbegin() + 1, file.route.rend());
+    out.route.push_back(out.goal);
+  }
+  // Start at B facing the first leg back, as a person who has turned around outside.
+  const Point2 next = out.route.empty() ? out.goal : out.route.front();
+  const Eigen::Vector2d along = next - file.goal;
+  const double heading = along.norm() > 0.0 ? std::atan2(along.y(), along.x()) : file.start.z();
+  out.start = WorldPose(file.goal.x(), file.goal.y(), heading);
+  return out;
 }
 
 WorldFile loadWorldFile(const std::string& path) {

@@ -112,6 +112,16 @@ TEST(FusionSettings, EachInvalidFieldIsReportedUnderItsKey) {
          s.self_hit_boxes.resize(2);
          s.self_hit_boxes[1].min.x() = 1.0;  // min > max
        }},
+      {"self_hit_boxes[0].min[0]",
+       [](FusionSettings& s) {
+         s.self_hit_boxes.resize(1);
+         s.self_hit_boxes[0].min.x() = -0.53;  // 8 cm behind the rear face: a blind zone
+       }},
+      {"self_hit_boxes[0].max[1]",
+       [](FusionSettings& s) {
+         s.self_hit_boxes.resize(1);
+         s.self_hit_boxes[0].max.y() = 0.41;  // 1 cm past the left face
+       }},
       {"self_hit_boxes[0].min[2]",
        [](FusionSettings& s) {
          s.self_hit_boxes.resize(1);
@@ -495,16 +505,16 @@ TEST(ScanFusion, SelfHitBoxesRemovePointsAtTheirHeight) {
   FusionSettings settings = wideSettings();
   // A strut box around the front-right corner at the scan height, and a box over the left side
   // above the scan plane (0.5 .. 1.0 m): only the first removes points at z = 0.30.
-  settings.self_hit_boxes.push_back({{0.40, -0.50, 0.0}, {0.60, -0.30, 1.0}});
-  settings.self_hit_boxes.push_back({{-0.5, 0.3, 0.5}, {0.5, 0.6, 1.0}});
+  settings.self_hit_boxes.push_back({{0.30, -0.40, 0.0}, {0.45, -0.30, 1.0}});
+  settings.self_hit_boxes.push_back({{-0.4, 0.2, 0.5}, {0.4, 0.4, 1.0}});
   ScanFusion fusion{settings};
-  addPoint(fusion, 0.50, -0.40);  // in the strut box
-  addPoint(fusion, 0.50, -0.30);  // on its edge (y exact): bounds included
-  addPoint(fusion, 0.70, -0.40);  // beside it
-  addPoint(fusion, 0.00, 0.45);   // under the high box
+  addPoint(fusion, 0.40, -0.35);  // in the strut box
+  addPoint(fusion, 0.40, -0.30);  // on its edge (y exact): bounds included
+  addPoint(fusion, 0.40, -0.25);  // beside it
+  addPoint(fusion, 0.00, 0.30);   // under the high box
   ASSERT_EQ(fusion.fused().size(), 2u);
-  expectPoint(fusion.fused()[0], 0.70, -0.40);
-  expectPoint(fusion.fused()[1], 0.00, 0.45);
+  expectPoint(fusion.fused()[0], 0.40, -0.25);
+  expectPoint(fusion.fused()[1], 0.00, 0.30);
   EXPECT_EQ(fusion.counters().self_hits, 2u);
   EXPECT_EQ(fusion.counters().points_in, 2u);
 }

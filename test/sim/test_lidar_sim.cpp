@@ -164,28 +164,30 @@ TEST(LidarSim, SameSeedSameScan) {
                         bytes), 0);  // the stream moves on
 }
 
-TEST(LidarSim, LegsAreSeenTheBodyIsNot) {
-  // Default legs centred on the rear edge x = -0.45 at y = +-0.15. The rear-left LiDAR at
-  // (-0.45, 0.40) sees them along that edge: its last beam (sensor angle pi, base angle -pi/2)
-  // runs down x = -0.45 and meets the left leg 0.25 - 0.06 = 0.19 m away.
+TEST(LidarSim, LegsAreSeenOnlyWherePastTheOutline) {
+  // Default legs stand inside the frame (x = -0.33, 6 cm in from the rear edge at their back):
+  // both LiDARs' blind sectors are the frame's inside, so no beam reaches them, and no beam
+  // hits the walker's own body (an empty world reads +Inf everywhere).
   const LegModel legs;
   LidarSim rear(exact(iwander_cbmpc::sim::rearLeftLidar()), 1);
-  const LaserScan seen = rear.scan(World(), WorldPose(3.0, -1.0, 0.7), legs, 0.0);
+  LidarSim front(exact(iwander_cbmpc::sim::frontRightLidar()), 1);
+  for (float r : rear.scan(World(), WorldPose(3.0, -1.0, 0.7), legs, 0.0).ranges) {
+    EXPECT_EQ(r, std::numeric_limits<float>::infinity());
+  }
+  for (float r : front.scan(World(), WorldPose::Zero(), legs, 0.0).ranges) {
+    EXPECT_EQ(r, std::numeric_limits<float>::infinity());
+  }
+  // Legs centred on the rear edge x = -0.45 at y = +-0.15 reach past it: the rear-left LiDAR
+  // at (-0.45, 0.40) sees them; its last beam (sensor angle pi, base angle -pi/2) runs down
+  // x = -0.45 and meets the left leg 0.25 - 0.06 = 0.19 m away.
+  LegModel at_edge = legs;
+  at_edge.left.x() = -0.45;
+  at_edge.right.x() = -0.45;
+  const LaserScan seen = rear.scan(World(), WorldPose(3.0, -1.0, 0.7), at_edge, 0.0);
   EXPECT_NEAR(seen.ranges.back(), 0.19, 1e-6);
   int hits = 0;
   for (float r : seen.ranges) hits += std::isfinite(r) ? 1 : 0;
   EXPECT_GT(hits, 5);
-  LegModel off = legs;
-  off.enabled = false;
-  for (float r : rear.scan(World(), WorldPose(3.0, -1.0, 0.7), off, 0.0).ranges) {
-    EXPECT_EQ(r, std::numeric_limits<float>::infinity());
-  }
-  // The front-right LiDAR's blind sector is the frame's inside: it sees neither leg, and no
-  // beam of it hits the walker's own body (an empty world reads +Inf everywhere).
-  LidarSim front(exact(iwander_cbmpc::sim::frontRightLidar()), 1);
-  for (float r : front.scan(World(), WorldPose::Zero(), legs, 0.0).ranges) {
-    EXPECT_EQ(r, std::numeric_limits<float>::infinity());
-  }
   // A leg moved out beside the right face is seen by the front-right LiDAR straight back
   // along y = -0.40 (beam 0): leg centre (-0.2, -0.40), 0.65 - 0.06 m away.
   LegModel stepped = legs;

@@ -66,7 +66,6 @@ TEST(SimulatedUserSettings, DefaultsAreValidAndEachBadFieldIsReported) {
       {"user.force_noise_std", [](SimulatedUserSettings& s) { s.force_noise_std = kInf; }},
       {"user.clearance_slow", [](SimulatedUserSettings& s) { s.clearance_slow = 0.2; }},
       {"user.blocked_speed_ratio", [](SimulatedUserSettings& s) { s.blocked_speed_ratio = 1.0; }},
-      {"user.probe_period_s", [](SimulatedUserSettings& s) { s.probe_period_s = 0.0; }},
       {"user.probe_forward_ratio", [](SimulatedUserSettings& s) { s.probe_forward_ratio = 1.5; }},
   };
   for (const Case& c : cases) {
@@ -196,24 +195,46 @@ TEST(SimulatedUser, NoiseIsSeededGaussianAndOffMeansDeterministic) {
 }
 
 TEST(SimulatedUser, TheWrenchIsInTheBaseFrame) {
-  // Walker turned 90 deg to the left, goal straight ahead in the world (+x): the push appears
-  // along -y of the base, and the user turns the walker back (negative torque).
-  const WorldPose turned(0.0, 0.0, kPi / 2.0);
+  // Walker turned 45 deg to the left, goal straight ahead in the world (+x). The sighted user
+  // walks at cos(45 deg) of the push while turning (s_turn), so the world push is
+  // 48 cos(45 deg) along +x: in the base frame (24, -24); the user turns the walker back with
+  // K_theta (-pi / 4) = -7.85 N m.
+  const WorldPose turned(0.0, 0.0, kPi / 4.0);
   auto user = SimulatedUser::sighted(quiet(), {Point2(5.0, 0.0)}, ClearanceAhead());
   user.wrench(kT0, turned, Input::Zero());
   const Wrench w = hold(user, kT0, kT0 + 5.0, turned);  // exp(-5 / 0.3) of the step left
-  EXPECT_NEAR(w.x(), 0.0, 1e-3);
-  EXPECT_NEAR(w.y(), -kRestPush, 1e-3);
-  EXPECT_NEAR(w.z(), -8.0, 1e-3);
+  EXPECT_NEAR(w.x(), 0.5 * kRestPush, 1e-3);
+  EXPECT_NEAR(w.y(), -0.5 * kRestPush, 1e-3);
+  EXPECT_NEAR(w.z(), -10.0 * kPi / 4.0, 1e-3);
 
-  // The walker's body velocity is rotated too: moving at the intention (world +x 0.8 m/s, body
-  // -y) leaves only the feedforward D_ff v_pref = 16 N.
-  const Input at_intention(0.0, -0.8, 0.0);
+  // The walker's body velocity is rotated too: moving at the intention (world +x
+  // 0.8 cos(45 deg) m/s, body (0.4, -0.4)) leaves only the feedforward D_ff |v_i| = 11.3 N.
+  const Input at_intention(0.4, -0.4, 0.0);
   auto moving = SimulatedUser::sighted(quiet(), {Point2(50.0, 0.0)}, ClearanceAhead());
   moving.wrench(kT0, turned, at_intention);
   const Wrench m = hold(moving, kT0, kT0 + 5.0, turned, at_intention);
-  EXPECT_NEAR(m.x(), 0.0, 1e-3);
-  EXPECT_NEAR(m.y(), -16.0, 1e-3);
+  EXPECT_NEAR(m.x(), 8.0, 1e-3);
+  EXPECT_NEAR(m.y(), -8.0, 1e-3);
+}
+
+TEST(SimulatedUser, SightedUserTurnsBeforeWalking) {
+  // s_turn = max(0, cos(heading error)): full speed when facing the waypoint, half at 60 deg,
+  // none at 90 deg and beyond (the user only turns the walker).
+  const auto speedFacing = [](double heading) {
+    auto user = SimulatedUser::sighted(quiet(), {Point2(5.0, 0.0)}, ClearanceAhead());
+    user.wrench(kT0, WorldPose(0.0, 0.0, heading), Input::Zero());
+    return user.intendedVelocity().norm();
+  };
+  EXPECT_NEAR(speedFacing(0.0), 0.8, 1e-12);
+  EXPECT_NEAR(speedFacing(kPi / 3.0), 0.4, 1e-12);
+  EXPECT_NEAR(speedFacing(-kPi / 3.0), 0.4, 1e-12);
+  EXPECT_NEAR(speedFacing(kPi / 2.0), 0.0, 1e-12);
+  EXPECT_NEAR(speedFacing(kPi), 0.0, 1e-12);
+  // Facing away it still turns toward the waypoint, with the torque limit.
+  auto user = SimulatedUser::sighted(quiet(), {Point2(5.0, 0.0)}, ClearanceAhead());
+  const WorldPose away(0.0, 0.0, 0.75 * kPi);
+  user.wrench(kT0, away, Input::Zero());
+  EXPECT_NEAR(hold(user, kT0, kT0 + 5.0, away).z(), -8.0, 1e-3);
 }
 
 TEST(SimulatedUser, BlindfoldedUserBlockedProbesSidewaysThenResumes) {
@@ -317,16 +338,17 @@ TEST(SimulatedUser, SightedUserFollowsWaypointsAndSlowsNearTheLastOne) {
   EXPECT_TRUE(user.intendedVelocity().isApprox(Eigen::Vector2d(0.8, 0.0), 1e-12));
   EXPECT_GT(hold(user, kT0, kT0 + 2.0, WorldPose(0.0, 0.0, 0.0)).x(), 45.0);
 
-  // 0.25 m short of the corner (tolerance 0.3 m): on to the next one, to the left.
-  const WorldPose corner(1.75, 0.0, 0.0);
+  // 0.25 m short of the corner (tolerance 0.3 m): on to the next one, to the left. With the
+  // walker already facing it, the push goes straight ahead in the base frame.
+  const Eigen::Vector2d toward = path[1] - Point2(1.75, 0.0);
+  const WorldPose corner(1.75, 0.0, std::atan2(toward.y(), toward.x()));
   user.wrench(kT0 + 2.01, corner, Input::Zero());
   EXPECT_EQ(user.currentWaypoint(), 1u);
   // The intention turns at F_max / m = 0.86 m/s^2 (1.3 s for this corner), then the lag.
   const Wrench w = hold(user, kT0 + 2.01, kT0 + 8.0, corner);
-  const Eigen::Vector2d toward = (path[1] - corner.head<2>()).normalized();
-  EXPECT_NEAR(w.x(), kRestPush * toward.x(), 1e-3);
-  EXPECT_NEAR(w.y(), kRestPush * toward.y(), 1e-3);
-  EXPECT_NEAR(w.z(), 8.0, 1e-3);  // turning toward the path, limited
+  EXPECT_NEAR(w.x(), kRestPush, 1e-3);
+  EXPECT_NEAR(w.y(), 0.0, 1e-3);
+  EXPECT_NEAR(w.z(), 0.0, 1e-3);
 
   // Not within tolerance: no switch.
   auto early = SimulatedUser::sighted(quiet(), path, ClearanceAhead());
@@ -353,7 +375,7 @@ TEST(SimulatedUser, SightedUserSlowsWhenTheClearanceAheadIsSmall) {
     asked = direction;
     return clearance;
   };
-  const WorldPose pose(0.0, 0.0, 0.0);
+  const WorldPose pose(0.0, 0.0, kPi / 2.0);  // facing the waypoint
   const auto speedAt = [&](double c) {
     clearance = c;
     auto user = SimulatedUser::sighted(quiet(), {Point2(0.0, 5.0)}, sees);
@@ -372,7 +394,7 @@ TEST(SimulatedUser, SightedUserSlowsWhenTheClearanceAheadIsSmall) {
   clearance = 0.5;
   auto user = SimulatedUser::sighted(quiet(), {Point2(0.0, 5.0)}, sees);
   user.wrench(kT0, pose, Input::Zero());
-  EXPECT_NEAR(hold(user, kT0, kT0 + 4.0, pose).y(), 18.0, 1e-3);
+  EXPECT_NEAR(hold(user, kT0, kT0 + 4.0, pose).x(), 18.0, 1e-3);
 }
 
 // The walker as a free admittance (paper Eq. (1), M = D = 20 per axis, in the base frame) moved
@@ -439,9 +461,11 @@ TEST(SimulatedUser, ClosedLoopSightedUserWalksTheCorridorWaypoints) {
   ASSERT_GT(reached_at, 0.0);
   EXPECT_EQ(visited, 2u);
   // Cutting each corner by at most the waypoint tolerance, the path is no longer than 9.3 m;
-  // the same cruise + lag + approach terms as above, plus 1 s for the two turns, where the
-  // intention turns at F_max / m (measured: 13.5 s of a 14.2 s bound).
-  EXPECT_LE(reached_at, 8.3 / 0.8 + 1.25 * std::log(1.0 / 0.15) + 26.0 / 60.0 + 1.0);
+  // the same cruise + lag + approach terms as above, plus the two 90 deg turns: the user turns
+  // the walker before walking on (s_turn), with heading dynamics M theta'' + D theta' =
+  // K_theta e of omega_n = 0.71 rad/s, zeta = 0.71, time constant 1 / (zeta omega_n) = 2 s;
+  // a turn costs at most 1.5 time constants (measured: 17.8 s of a 19.2 s bound).
+  EXPECT_LE(reached_at, 8.3 / 0.8 + 1.25 * std::log(1.0 / 0.15) + 26.0 / 60.0 + 2 * 3.0);
   EXPECT_NEAR(walker.pose.x(), 0.0, 0.15);
   EXPECT_NEAR(walker.pose.y(), 1.3, 0.15);
 }

@@ -21,7 +21,7 @@ TEST(WalkerSimulation, CbmpcReachesBPastTheFrontObstacleWithoutCollision) {
     s.seed = seed;
     const TrialResult r = runTrial(world("ab_front"), s);
     EXPECT_TRUE(r.reached_goal) << "seed " << seed << ": " << r.duration_s << " s";
-    EXPECT_EQ(r.collisions, 0) << "seed " << seed;
+    EXPECT_TRUE(r.collisions.empty()) << "seed " << seed;
     EXPECT_GT(r.min_clearance, 0.0) << "seed " << seed;
     EXPECT_EQ(r.fallbacks, 0) << "seed " << seed << ": " << r.last_fallback;
   }
@@ -36,7 +36,7 @@ TEST(WalkerSimulation, CbmpcPassesTheDiagonalObstaclesWithoutContact) {
     s.cbmpc.solver.max_solve_time_s = 2.0;
     const TrialResult r = runTrial(world(name), s);
     EXPECT_TRUE(r.reached_goal) << name;
-    EXPECT_EQ(r.collisions, 0) << name;
+    EXPECT_TRUE(r.collisions.empty()) << name;
     EXPECT_GT(r.min_clearance, 0.0) << name;
   }
 }
@@ -48,7 +48,7 @@ TEST(WalkerSimulation, FreeSpaceBothReachB) {
     s.cbmpc.solver.max_solve_time_s = 2.0;
     const TrialResult r = runTrial(world("ab_none"), s);
     EXPECT_TRUE(r.reached_goal) << toString(kind);
-    EXPECT_EQ(r.collisions, 0) << toString(kind);
+    EXPECT_TRUE(r.collisions.empty()) << toString(kind);
     EXPECT_NEAR(r.path_length, 4.86, 0.3) << toString(kind);  // A to B is about 5 m
   }
 }

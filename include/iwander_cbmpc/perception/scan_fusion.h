@@ -15,7 +15,7 @@
 //   +Inf                        no return within range: dropped
 //   -Inf                        "too close to measure": an obstacle nearer than range_min, KEPT,
 //                               placed at min(too_close_range, range_min) (default 1 mm) along
-//                               the beam. The usual range_min <= r <= range_max filter drops it
+//                               the beam, thinned by beam angle (too_close_angular_spacing). The usual range_min <= r <= range_max filter drops it
 //                               and with it the nearest obstacle. (Dropped only if range_min > max_range.)
 //   finite, outside [range_min, min(range_max, max_range)]: dropped
 // A malformed scan is rejected whole (never partly used) and counted under its ScanError.
@@ -98,6 +98,14 @@ struct FusionSettings {
   /// box 45 deg to the left). near_distance = 0 restores plain thinning.
   double near_distance = 0.05;
   double near_spacing = 0.01;  ///< [m]
+  /// Too-close points (-Inf beams) of one sensor are thinned by the angle between their beams
+  /// instead of by distance [rad]. Not in the paper. All of them lie within too_close_range of
+  /// the sensor, so distance thinning kept ONE of them and lost where the obstacle is: in
+  /// simulation a wall 6 mm from the rear-left corner (inside range_min over a 170 deg fan of
+  /// beams) was one point, and the corner slid past it into the wall. One point per this
+  /// angle keeps the fan, so the corner cannot move toward any direction the sensor called
+  /// too close.
+  double too_close_angular_spacing = 0.26;
 
   /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]").
   std::vector<SettingsViolation> validate() const;
@@ -209,6 +217,10 @@ class ScanFusion {
   std::vector<int> nearest_in_voxel_;  ///< index into fused_ per voxel
   std::vector<std::pair<double, int>> candidates_;  ///< (rank, index into fused_)
   std::vector<bool> near_kept_;  ///< per kept obstacle: within near_distance
+  /// Per fused point: the unit beam direction in the base frame for a too-close (-Inf) point,
+  /// zero otherwise; and the same per kept obstacle.
+  std::vector<Eigen::Vector2d> too_close_dir_;
+  std::vector<Eigen::Vector2d> kept_too_close_dir_;
   PointList obstacles_;
   bool thinned_ = true;
   double oldest_stamp_s_;

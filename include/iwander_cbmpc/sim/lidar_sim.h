@@ -39,13 +39,15 @@ struct LidarSimSettings {
 
 /// The user's legs: two circles in the base frame [m]. Not in the paper. With both LiDARs at
 /// footprint corners and their 270 deg fields facing out, no beam enters the footprint: a leg is
-/// seen only where it reaches past the footprint's outline. The default stands the user at the
-/// open rear of the frame, feet 0.30 m apart, centred on the rear edge (x = -a), so the rear-left
-/// LiDAR sees them along that edge.
+/// seen only where it reaches past the footprint's outline. The default stands the user inside
+/// the frame near its open rear, feet 0.30 m apart, 6 cm in from the rear edge (x = -a), so with
+/// the paper's mounts the legs are not seen; a leg placed past the outline is. A leg outside
+/// the footprint would be an obstacle the walker carries along, and hiding it with a self-hit
+/// box would hide the world there too (perception::FusionSettings keeps boxes inside).
 struct LegModel {
   bool enabled = true;
-  Point2 left{-0.45, 0.15};    ///< [m], base frame
-  Point2 right{-0.45, -0.15};  ///< [m], base frame
+  Point2 left{-0.33, 0.15};    ///< [m], base frame
+  Point2 right{-0.33, -0.15};  ///< [m], base frame
   double radius = 0.06;        ///< [m]
 };
 

@@ -7,12 +7,14 @@
 // body velocity u = [vx, vy, omega]; R(theta) rotates body into world):
 //
 //   1. Wish (behaviour, world frame): a velocity w [m/s] and a heading psi_d [rad].
-//        sighted:     w = v_pref * s_path * s_clear * e_wp, psi_d = atan2(e_wp),
+//        sighted:     w = v_pref * s_path * s_clear * s_turn * e_wp, psi_d = atan2(e_wp),
 //                     e_wp the unit vector toward the current waypoint,
 //                     s_path  = min(1, remaining path length / slowdown_distance),
 //                     s_clear = clamp((c - c_stop) / (c_slow - c_stop), 0, 1) (NaN: 0),
 //                     c_stop = clearance_stop, c_slow = clearance_slow [m],
-//                     c = clearanceAhead(pose, e_wp) [m] given by the caller (what the user sees).
+//                     c = clearanceAhead(pose, e_wp) [m] given by the caller (what the user sees),
+//                     s_turn = max(0, cos(psi_d - theta)): a person turns toward where they
+//                     go before walking there (no forward wish at 90 deg heading error).
 //        blindfolded: w = v_pref * min(1, |B - p| / slowdown_distance) * e_B, psi_d = atan2(e_B),
 //                     plus the probing of step 5 when blocked.
 //   2. Intention v_i [m/s]: follows the wish with the acceleration a person of mass m can give
@@ -33,11 +35,11 @@
 //      (R u_xy) . v_i / |v_i|, stays below blocked_speed_ratio |v_i| for blocked_time_s in a row
 //      (a free walker starting from rest is past that speed after 0.31 s with the defaults).
 //      It then probes for probe_duration_s: forward wish min(probe_forward_ratio v_pref, the
-//      slowed-down speed) along e_B plus a lateral wish along the left normal n of e_B that
-//      alternates left, right, left, ... every half period P/2, with amplitude growing
-//      linearly over the n = ceil(probe_duration_s / (P/2)) half periods:
-//        lateral_j = (-1)^j probe_amplitude (j + 1) / n,   j = floor((t - t_probe) / (P/2)).
-//      Afterwards it pushes toward B again (and probes again if still blocked).
+//      slowed-down speed) along e_B plus a sidestep wish of probe_amplitude along the left
+//      normal n of e_B, to the left in the first probe, to the right in the second, and so on
+//      (a person who meets an unseen obstacle steps one way and keeps going; alternating within
+//      one probe would cancel out). Afterwards it pushes toward B again (and probes again if
+//      still blocked).
 //   6. Output: Gaussian noise N(0, force_noise_std^2) on Fx and Fy, N(0, torque_noise_std^2) on
 //      tau_z (a seeded std::mt19937; nothing is drawn when the std is 0), the force limited
 //      again to max_force and the torque to max_torque (a person's strength does not grow with
@@ -88,8 +90,7 @@ struct SimulatedUserSettings {
   /// Blindfolded: blocked while progress < ratio * intended speed ...
   double blocked_speed_ratio = 0.3;
   double blocked_time_s = 1.5;        ///< ... for this long [s]
-  double probe_amplitude = 0.5;       ///< largest lateral intended speed while probing [m/s]
-  double probe_period_s = 2.5;        ///< P: one left-right cycle [s]
+  double probe_amplitude = 0.5;       ///< sidestep intended speed while probing [m/s]
   double probe_duration_s = 5.0;      ///< how long one probe lasts [s]
   double probe_forward_ratio = 0.3;   ///< forward intention while probing, fraction of v_pref
   std::uint32_t seed = 1;             ///< seed of the noise generator

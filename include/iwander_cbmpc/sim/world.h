@@ -16,6 +16,8 @@
 //   name: front_obstacle              # required, non-empty string
 //   start: [0.0, 0.0, 0.0]            # required: walker pose x, y, theta [m, m, rad]
 //   goal: [5.0, 0.0]                  # optional: point B [m]
+//   route: [[2.0, 0.0], [5.0, 0.0]]   # optional: the sighted user's waypoints from start to
+//                                     # B [m]; needs goal, and its last point is the goal
 //   obstacles:                        # optional (an empty world): a sequence of maps
 //     - {type: box, center: [2.5, 0.0], size: [0.4, 1.0], yaw: 0.0}  # size: full x, y extent
 //                                                                   # [m] before yaw [rad];
@@ -105,8 +107,21 @@ struct WorldFile {
   WorldPose start = WorldPose::Zero();  ///< walker start [m, m, rad]
   bool has_goal = false;
   Point2 goal = Point2::Zero();         ///< point B [m], valid when has_goal
+  std::vector<Point2> route;            ///< sighted waypoints ending at goal; may be empty
   World world;
 };
+
+/// What a sighted user sees ahead: how far [m] the footprint at `pose` can translate along the
+/// world direction `direction` (non-zero) before touching an obstacle, up to max_range (+inf
+/// beyond). Measured with rays from the faces that lead the motion, sampled every 5 cm and at
+/// the corners: an obstacle thinner than 5 cm between two rays can be missed.
+double clearanceAhead(const World& world, const FootprintSettings& footprint,
+                      const WorldPose& pose, const Eigen::Vector2d& direction,
+                      double max_range = 5.0);
+
+/// The same task walked the other way: starts at B facing the first waypoint back (or A),
+/// ends at A, route reversed. Throws std::invalid_argument when the world has no goal.
+WorldFile reversed(const WorldFile& file);
 
 /// Reads and validates a world file (format above); throws WorldFileError.
 WorldFile loadWorldFile(const std::string& path);

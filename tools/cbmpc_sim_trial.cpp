@@ -1,0 +1,141 @@
+// cbmpc_sim_trial: whole simulator trials without ROS (the same loop as the tests and the
+// protocol runner), one line of results per controller.
+//
+//   cbmpc_sim_trial [--world NAME|PATH] [--controller cbmpc|admittance|both]
+//                   [--user blindfolded|sighted] [--reverse] [--seed N] [--timeout S]
+//                   [--csv PREFIX] [--worlds-dir DIR]
+//
+// NAME is a file of config/worlds without .yaml. --reverse walks the task from B back to A.
+// --csv writes PREFIX_<controller>.csv with the 40 Hz time series. Exit status: 0 when every
+// CB-MPC run was collision-free, 1 otherwise, 2 on a usage error.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "iwander_cbmpc/sim/walker_simulation.h"
+
+namespace {
+
+using namespace iwander_cbmpc;
+using namespace iwander_cbmpc::sim;
+
+int usage(const char* message) {
+  std::fprintf(stderr,
+               "cbmpc_sim_trial: %s\nusage: cbmpc_sim_trial [--world NAME|PATH] "
+               "[--controller cbmpc|admittance|both] [--user blindfolded|sighted] [--reverse] "
+               "[--seed N] [--timeout S] [--csv PREFIX] [--worlds-dir DIR]\n",
+               message);
+  return 2;
+}
+
+void writeCsv(const std::string& path, const TrialResult& r) {
+  std::ofstream out(path);
+  out << "t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,"
+         "active_faces,solve_ms,fallback\n";
+  for (const TrialSample& s : r.samples) {
+    out << s.time_s << ',' << s.pose.x() << ',' << s.pose.y() << ',' << s.pose.z() << ','
+        << s.velocity.x() << ',' << s.velocity.y() << ',' << s.velocity.z() << ','
+        << s.command.x() << ',' << s.command.y() << ',' << s.command.z() << ',' << s.wrench.x()
+        << ',' << s.wrench.y() << ',' << s.wrench.z() << ',' << s.clearance << ',' << s.slack
+        << ',' << s.active_faces << ',' << s.solve_time_ms << ',' << (s.fallback ? 1 : 0)
+        << '\n';
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string world_arg = "ab_front";
+  std::string worlds_dir = IWANDER_WORLDS_DIR;
+  std::string controllers = "both";
+  std::string csv_prefix;
+  TrialSettings settings;
+  bool reverse = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    const char* v = nullptr;
+    if (arg == "--reverse") {
+      reverse = true;
+      continue;
+    }
+    if ((v = value()) == nullptr) return usage(("missing value after " + arg).c_str());
+    if (arg == "--world") {
+      world_arg = v;
+    } else if (arg == "--worlds-dir") {
+      worlds_dir = v;
+    } else if (arg == "--controller") {
+      controllers = v;
+    } else if (arg == "--user") {
+      if (!parseUserBehaviour(v, settings.behaviour)) return usage("--user: blindfolded|sighted");
+    } else if (arg == "--seed") {
+      settings.seed = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
+    } else if (arg == "--timeout") {
+      settings.timeout_s = std::strtod(v, nullptr);
+      if (!(settings.timeout_s > 0.0)) return usage("--timeout must be > 0");
+    } else if (arg == "--csv") {
+      csv_prefix = v;
+    } else {
+      return usage(("unknown argument " + arg).c_str());
+    }
+  }
+  std::vector<ControllerKind> kinds;
+  if (controllers == "both") {
+    kinds = {ControllerKind::kCbmpc, ControllerKind::kAdmittance};
+  } else {
+    ControllerKind k;
+    if (!parseControllerKind(controllers, k)) return usage("--controller: cbmpc|admittance|both");
+    kinds = {k};
+  }
+  WorldFile world;
+  try {
+    const bool is_path = world_arg.find('/') != std::string::npos ||
+                         world_arg.find(".yaml") != std::string::npos;
+    world = loadWorldFile(is_path ? world_arg : worlds_dir + "/" + world_arg + ".yaml");
+    if (reverse) world = reversed(world);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cbmpc_sim_trial: %s\n", e.what());
+    return 2;
+  }
+
+  std::printf("world %s, %s user, seed %u, timeout %.0f s\n", world.name.c_str(),
+              toString(settings.behaviour), settings.seed, settings.timeout_s);
+  std::printf("%-11s %-8s %8s %10s %13s %9s %9s %11s %7s\n", "controller", "reached", "time s",
+              "collisions", "min clear m", "max slack", "fallbacks", "solve p99ms", "RTF");
+  bool cbmpc_safe = true;
+  for (ControllerKind kind : kinds) {
+    settings.controller = kind;
+    settings.record_samples = !csv_prefix.empty();
+    TrialResult r;
+    const auto started = std::chrono::steady_clock::now();
+    try {
+      r = runTrial(world, settings);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "cbmpc_sim_trial: %s\n", e.what());
+      return 2;
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::printf("%-11s %-8s %8.2f %10zu %13.3f %9.2e %9d %11.2f %6.1fx\n", toString(kind),
+                r.reached_goal ? "yes" : "no", r.duration_s, r.collisions.size(),
+                r.min_clearance, r.max_slack, r.fallbacks, percentile(r.solve_times_ms, 0.99),
+                r.duration_s / wall);
+    for (const CollisionEvent& c : r.collisions) {
+      std::printf("  collision at t = %.2f s, pose (%.2f, %.2f, %.2f), obstacle %d\n",
+                  c.time_s - settings.start_time_s, c.pose.x(), c.pose.y(), c.pose.z(),
+                  c.obstacle);
+    }
+    if (!r.reached_goal) {
+      std::printf("  stopped %.2f m from the goal at (%.2f, %.2f, %.2f)\n",
+                  r.final_distance_to_goal, r.trajectory.back().x(), r.trajectory.back().y(),
+                  r.trajectory.back().z());
+    }
+    if (!r.last_fallback.empty()) std::printf("  last fallback: %s\n", r.last_fallback.c_str());
+    if (!csv_prefix.empty()) writeCsv(csv_prefix + "_" + toString(kind) + ".csv", r);
+    if (kind == ControllerKind::kCbmpc && !r.collisions.empty()) cbmpc_safe = false;
+  }
+  return cbmpc_safe ? 0 : 1;
+}
