@@ -97,7 +97,7 @@ option(IWANDER_BUILD_ROS "Build the ROS 1 nodes" ON)
 if(IWANDER_BUILD_ROS)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(ROS REQUIRED IMPORTED_TARGET roscpp tf2_ros sensor_msgs geometry_msgs
-    nav_msgs visualization_msgs diagnostic_updater std_msgs)
+    nav_msgs visualization_msgs diagnostic_updater std_msgs rosgraph_msgs)
   # roslaunch and rostest find executables under lib/<pkg> of a prefix holding a .catkin file:
   # the build tree is laid out like an install space so the tests run from it.
   set(IWANDER_NODE_DIR ${PROJECT_BINARY_DIR}/lib/iwander_cbmpc)
@@ -108,7 +108,7 @@ if(IWANDER_BUILD_ROS)
     PkgConfig::ROS)
   set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_controller_node)
-  add_executable(cbmpc_simulator_node src/ros/simulator_node.cpp)
+  add_executable(cbmpc_simulator_node src/ros/simulator_node.cpp src/ros/world_markers.cpp)
   target_link_libraries(cbmpc_simulator_node PRIVATE iwander_cbmpc_sim PkgConfig::ROS)
   set_target_properties(cbmpc_simulator_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_simulator_node)
@@ -139,6 +139,12 @@ add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
 target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_scaling)
 
+add_executable(cbmpc_bench_closed_loop bench/bench_closed_loop.cpp)
+target_link_libraries(cbmpc_bench_closed_loop PRIVATE iwander_cbmpc_sim)
+target_compile_definitions(cbmpc_bench_closed_loop PRIVATE
+  IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
+iwander_warnings(cbmpc_bench_closed_loop)
+
 add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
 target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception)
 iwander_warnings(cbmpc_bench_scan_fusion)
@@ -150,7 +156,8 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iw
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_bench_scaling
+install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial
+  cbmpc_bench_closed_loop cbmpc_bench_scaling
   cbmpc_bench_scan_fusion
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)

@@ -11,6 +11,7 @@ PACKAGES=(
   # ROS 1 from Debian (no catkin): the node, its messages, tf2, diagnostics, rostest
   ros-core-dev libroscpp-dev libtf2-ros-dev tf2-tools rosout
   libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev
+  libros-rosgraph-msgs-dev libstd-msgs-dev
   libdiagnostic-updater-dev libdiagnostic-msgs-dev
   python3-rostest python3-roslaunch python3-rospy python3-geometry-msgs python3-sensor-msgs
   python3-tf2-ros

@@ -76,15 +76,21 @@ set_tests_properties(test_install_consumer PROPERTIES LABELS "integration")
 # roslaunch (lib/iwander_cbmpc + .catkin), the source tree is the package.
 if(IWANDER_BUILD_ROS)
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
-          future_stamp admittance_forward_push tf_lost sim_front_cbmpc
+          future_stamp admittance_forward_push tf_lost sim_front_cbmpc sim_front_admittance
+          sim_corridor_cbmpc sim_corridor_reversed_cbmpc
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results
               ${CMAKE_CURRENT_SOURCE_DIR}/ros/${suite}.test)
-    set_tests_properties(rostest_${suite} PROPERTIES LABELS "rostest" TIMEOUT 120
+    set_tests_properties(rostest_${suite} PROPERTIES LABELS "rostest" TIMEOUT 150
       ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR};ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR};PATH=/usr/bin:$ENV{PATH};ROS_HOME=${PROJECT_BINARY_DIR}/ros_home")
   endforeach()
+  # The whole-stack simulator runs are the heaviest: one at a time, so two of them do not
+  # share the two cores (lockstep keeps them correct under load, but slower).
+  set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
+    rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc PROPERTIES
+    RESOURCE_LOCK simulator_stack TIMEOUT 180)
 endif()
 
 if(IWANDER_BUILD_ROS)

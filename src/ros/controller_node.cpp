@@ -3,6 +3,7 @@
 #include <geometry_msgs/Twist.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_msgs/Float64.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -83,6 +84,7 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("cbmpc/markers", 1);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("cbmpc/fused_cloud", 1);
+  slack_pub_ = nh_.advertise<std_msgs::Float64>("cbmpc/max_slack", 1);
   scan_subs_[0] = nh_.subscribe<sensor_msgs::LaserScan>(
       "scan_front_right", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, m); });
   scan_subs_[1] = nh_.subscribe<sensor_msgs::LaserScan>(
@@ -93,11 +95,18 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   diagnostics_.setHardwareID("iwander_cbmpc");
   diagnostics_.add("controller", this, &ControllerNode::produceDiagnostics);
 
-  // The loop runs on the steady clock: a simulated or jumping ROS clock must not stop it.
+  // On the robot the loop runs on the steady clock: a jumping ROS clock must not stop it.
+  // Under /use_sim_time the simulator's clock is the time the world moves in (it may run
+  // faster than real time), so the loop follows it: one step per period T of simulated time.
   const double rate = config_.rate_hz > 0.0 && std::isfinite(config_.rate_hz) ? config_.rate_hz
                                                                                 : 10.0;
-  control_timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / rate),
-                                         &ControllerNode::onControlTimer, this);
+  if (ros::Time::isSimTime()) {
+    sim_control_timer_ = nh_.createTimer(ros::Duration(1.0 / rate),
+                                         [this](const ros::TimerEvent&) { onControlTick(); });
+  } else {
+    control_timer_ = nh_.createSteadyTimer(
+        ros::WallDuration(1.0 / rate), [this](const ros::SteadyTimerEvent&) { onControlTick(); });
+  }
 }
 
 void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
@@ -252,6 +261,9 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     solve_times_ms_.push_back(1e3 * result->solve_time_s);
     if (solve_times_ms_.size() > kSolveTimeWindow) solve_times_ms_.pop_front();
     last_slack_ = result->max_slack;
+    std_msgs::Float64 slack;
+    slack.data = result->max_slack;
+    slack_pub_.publish(slack);
     last_clearance_ = result->min_clearance;
     if (result->outcome == StepOutcome::kFallback) {
       ++fallbacks_;
@@ -300,7 +312,7 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   return command;
 }
 
-void ControllerNode::onControlTimer(const ros::SteadyTimerEvent&) {
+void ControllerNode::onControlTick() {
   Input command = controlStep(ros::SteadyTime::now());
   if (!command.allFinite()) {
     // Never a non-finite number to the motors: count it and brake.

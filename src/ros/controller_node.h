@@ -38,7 +38,8 @@ class ControllerNode {
   void onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg);
   void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
-  void onControlTimer(const ros::SteadyTimerEvent& event);
+  /// One control period: step, publish, diagnostics.
+  void onControlTick();
 
   // One control period; returns the command that goes to the motors (always finite).
   Input controlStep(const SteadyTime& now);
@@ -69,7 +70,9 @@ class ControllerNode {
   ros::Publisher cmd_pub_;
   ros::Publisher marker_pub_;
   ros::Publisher cloud_pub_;
-  ros::SteadyTimer control_timer_;
+  ros::SteadyTimer control_timer_;      ///< the loop on the robot (steady clock)
+  ros::Timer sim_control_timer_;        ///< the loop under /use_sim_time (the simulator's clock)
+  ros::Publisher slack_pub_;
   diagnostic_updater::Updater diagnostics_;
 
   std::array<sensor_msgs::LaserScan::ConstPtr, kLidarCount> last_scan_;

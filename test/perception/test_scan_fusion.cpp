@@ -578,3 +578,53 @@ TEST(ScanFusion, ObstaclesFollowNewScansAndClearResetsThePeriod) {
   EXPECT_EQ(fusion.counters().scans_accepted, 0u);
   EXPECT_EQ(fusion.counters().points_in, 0u);
 }
+
+namespace {
+
+TEST(ScanFusion, TooCloseBeamsKeepTheirFanOfDirections) {
+  // The rear-left LiDAR (on the footprint corner) with a wall 6 mm away: every beam within
+  // range_min reads -Inf. All their points lie 1 mm from the sensor; thinned by distance only
+  // one would survive and say nothing about where the wall is. By beam angle (15 deg) the fan
+  // survives: kept points are at least 15 deg apart, and every beam has a kept point within
+  // 15 deg of it (else it would have been kept), so 7 to 13 points cover the 180 deg.
+  FusionSettings settings;
+  settings.max_points = 40;
+  ScanFusion fusion{settings};
+  std::vector<float> ranges(181, -kInff);
+  ASSERT_EQ(fusion.addScan(makeScan(-kPi / 2, kPi / 180, ranges, 0.06, 5.0), kRearLeft),
+            ScanError::kOk);
+  const PointList& points = fusion.obstacles();
+  ASSERT_GE(points.size(), 7u);
+  ASSERT_LE(points.size(), 13u);
+  const Point2 sensor(kRearLeft.x, kRearLeft.y);
+  for (int beam = 0; beam < 181; ++beam) {
+    const double angle = kRearLeft.yaw - kPi / 2 + beam * kPi / 180;
+    const Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
+    double best = -1.0;
+    for (const Point2& p : points) best = std::max(best, (p - sensor).normalized().dot(direction));
+    EXPECT_GE(best, std::cos(settings.too_close_angular_spacing) - 1e-9) << "beam " << beam;
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR((points[i] - sensor).norm(), 0.001, 1e-9);
+    for (std::size_t j = 0; j < i; ++j) {
+      const double cosine = (points[i] - sensor).normalized().dot((points[j] - sensor).normalized());
+      EXPECT_LE(cosine, std::cos(settings.too_close_angular_spacing) + 1e-12) << i << " " << j;
+    }
+  }
+  // Ordinary returns next to them still thin by distance: two returns 2 mm apart are one.
+  fusion.clear();
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, 0.002 / 0.5, {0.5f, 0.5f}), kOrigin), ScanError::kOk);
+  EXPECT_EQ(fusion.obstacles().size(), 1u);
+}
+
+TEST(ScanFusion, TooCloseAngularSpacingIsValidated) {
+  for (double bad : {0.0, -0.1, 4.0, std::nan("")}) {
+    FusionSettings settings;
+    settings.too_close_angular_spacing = bad;
+    const auto violations = settings.validate();
+    ASSERT_EQ(violations.size(), 1u) << bad;
+    EXPECT_EQ(violations[0].key, "too_close_angular_spacing");
+  }
+}
+
+}  // namespace

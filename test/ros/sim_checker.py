@@ -1,42 +1,44 @@
 #!/usr/bin/env python3
-"""Watches a simulator run: does the walker reach B, and how often does it collide?
+"""Watches one simulator trial through ROS and checks its outcome.
 
-Expectations come from the test file's <param>s: goal [x, y], tolerance, time limit,
-max_collisions, and whether B must be reached.
+The simulator publishes one summary line, latched, on sim/trial_summary when the trial ends
+("controller=cbmpc world=ab_front ... reached=yes time_s=17.8 collisions=0 ..."). Expectations
+come from the test file's <param>s: must_reach (bool), max_collisions (int, -1: any),
+min_clearance (m, the exact footprint-to-world distance may not go below it) and wall_limit
+(s of wall clock to wait for the summary).
 """
-import math
 import sys
+import time
 import unittest
 
 import rospy
 import rostest
-from nav_msgs.msg import Odometry
-from std_msgs.msg import Int32
+from std_msgs.msg import String
+
+
+def parse_summary(line):
+    """'k=v k=v ...' -> dict of str."""
+    return dict(item.split("=", 1) for item in line.split() if "=" in item)
 
 
 class SimChecker(unittest.TestCase):
     def test_trial(self):
-        goal = rospy.get_param("~goal")
-        tolerance = rospy.get_param("~tolerance", 0.3)
-        limit = rospy.get_param("~time_limit", 45.0)
-        state = {"pose": None, "collisions": 0}
-        rospy.Subscriber("odom", Odometry, lambda m: state.__setitem__(
-            "pose", (m.pose.pose.position.x, m.pose.pose.position.y)))
-        rospy.Subscriber("sim/collisions", Int32, lambda m: state.__setitem__(
-            "collisions", m.data))
-        deadline = rospy.get_time() + limit
-        reached = False
-        while rospy.get_time() < deadline and not rospy.is_shutdown():
-            p = state["pose"]
-            if p is not None and math.hypot(p[0] - goal[0], p[1] - goal[1]) <= tolerance:
-                reached = True
-                break
-            rospy.sleep(0.1)
-        rospy.loginfo("sim check: reached %s, collisions %d, pose %s", reached,
-                      state["collisions"], state["pose"])
+        summary = {}
+        rospy.Subscriber("sim/trial_summary", String,
+                         lambda m: summary.update(parse_summary(m.data)))
+        deadline = time.monotonic() + rospy.get_param("~wall_limit", 60.0)
+        while not summary and time.monotonic() < deadline and not rospy.is_shutdown():
+            time.sleep(0.1)
+        self.assertTrue(summary, "no sim/trial_summary within the wall-clock limit")
+        rospy.loginfo("sim check: %s", summary)
         if rospy.get_param("~must_reach", True):
-            self.assertTrue(reached, "B not reached in %.0f s, pose %s" % (limit, state["pose"]))
-        self.assertLessEqual(state["collisions"], rospy.get_param("~max_collisions", 0))
+            self.assertEqual(summary["reached"], "yes", summary)
+        max_collisions = rospy.get_param("~max_collisions", 0)
+        if max_collisions >= 0:
+            self.assertLessEqual(int(summary["collisions"]), max_collisions, summary)
+        self.assertGreaterEqual(float(summary["min_clearance_m"]),
+                                rospy.get_param("~min_clearance", 0.0), summary)
+        self.assertEqual(float(summary["max_slack"]) >= 0.0, True, summary)
 
 
 if __name__ == "__main__":

@@ -341,9 +341,15 @@ TEST(ShippedWorlds, UCorridor) {
   EXPECT_EQ(f.name, "u_corridor");
   ASSERT_TRUE(f.has_goal);
   // Centred in the 1.30 m corridor the 0.80 m wide footprint has 0.25 m each side.
-  EXPECT_NEAR(f.world.clearance(f.start, kFootprint), 0.25, kTol);
-  EXPECT_NEAR(f.world.clearance(WorldPose(f.goal.x(), f.goal.y(), kPi), kFootprint), 0.25,
-              1e-12);
+  EXPECT_NEAR(f.world.clearance(WorldPose(0.6, 0.0, 0.0), kFootprint), 0.25, kTol);
+  EXPECT_NEAR(f.world.clearance(WorldPose(0.6, 1.3, kPi), kFootprint), 0.25, 1e-12);
+  // Start and B lie 0.6 m outside the open ends: the front corners (-0.15, +-0.40) are
+  // sqrt(0.15^2 + 0.25^2) from the walls' ends.
+  EXPECT_NEAR(f.world.clearance(f.start, kFootprint), std::hypot(0.15, 0.25), kTol);
+  EXPECT_NEAR(f.world.clearance(WorldPose(f.goal.x(), f.goal.y(), 0.0), kFootprint),
+              std::hypot(0.15, 0.25), 1e-12);
+  ASSERT_FALSE(f.route.empty());
+  EXPECT_EQ(f.route.back(), f.goal);
   // Width by ray: 0.65 m to each side of the lower leg's centre line.
   EXPECT_NEAR(f.world.rayCast(Point2(2, 0), Vec2(0, 1)), 0.65, kTol);
   EXPECT_NEAR(f.world.rayCast(Point2(2, 0), Vec2(0, -1)), 0.65, kTol);
@@ -380,3 +386,77 @@ TEST(ShippedWorlds, AbWorlds) {
     EXPECT_NEAR(w.rayCast(Point2(0.45, side), Vec2(1, 0)), contact_x, 1e-9) << name;
   }
 }
+
+namespace {
+
+using iwander_cbmpc::sim::clearanceAhead;
+
+TEST(WorldFileLoad, RouteEndsAtTheGoalAndReverses) {
+  const WorldFile f = iwander_cbmpc::sim::parseWorldFile(
+      "name: r\nstart: [0, 0, 0]\ngoal: [4, 2]\nroute: [[2, 0], [4, 0], [4, 2]]\n", "r.yaml");
+  ASSERT_EQ(f.route.size(), 3u);
+  EXPECT_EQ(f.route[1], Point2(4, 0));
+  // Walked back: starts at B facing the last leg backwards (toward (4, 0): -y), ends at A.
+  const WorldFile back = iwander_cbmpc::sim::reversed(f);
+  EXPECT_EQ(back.name, "r_reversed");
+  EXPECT_NEAR(back.start.x(), 4.0, 1e-12);
+  EXPECT_NEAR(back.start.y(), 2.0, 1e-12);
+  EXPECT_NEAR(back.start.z(), -kPi / 2, 1e-12);
+  EXPECT_EQ(back.goal, Point2(0, 0));
+  ASSERT_EQ(back.route.size(), 3u);
+  EXPECT_EQ(back.route[0], Point2(4, 0));
+  EXPECT_EQ(back.route[1], Point2(2, 0));
+  EXPECT_EQ(back.route[2], Point2(0, 0));
+  // Without a route: facing A.
+  const WorldFile plain = iwander_cbmpc::sim::reversed(
+      iwander_cbmpc::sim::parseWorldFile("name: p\nstart: [0, 0, 0]\ngoal: [0, 3]\n", "p"));
+  EXPECT_NEAR(plain.start.z(), -kPi / 2, 1e-12);
+  EXPECT_TRUE(plain.route.empty());
+  EXPECT_THROW(iwander_cbmpc::sim::reversed(
+                   iwander_cbmpc::sim::parseWorldFile("name: n\nstart: [0, 0, 0]\n", "n")),
+               std::invalid_argument);
+
+  const auto errorOfRoute = [](const std::string& text) {
+    try {
+      iwander_cbmpc::sim::parseWorldFile(text, "bad.yaml");
+    } catch (const iwander_cbmpc::sim::WorldFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errorOfRoute("name: b\nstart: [0, 0, 0]\nroute: [[1, 1]]\n").find("goal"),
+            std::string::npos);  // a route needs its goal
+  EXPECT_NE(errorOfRoute("name: b\nstart: [0, 0, 0]\ngoal: [2, 2]\nroute: [[1, 1]]\n")
+                .find("last point"),
+            std::string::npos);
+  EXPECT_NE(errorOfRoute("name: b\nstart: [0, 0, 0]\ngoal: [2, 2]\nroute: [[1, .nan], [2, 2]]\n")
+                .find("route[0]"),
+            std::string::npos);
+  EXPECT_NE(errorOfRoute("name: b\nstart: [0, 0, 0]\ngoal: [2, 2]\nroute: []\n").find("route"),
+            std::string::npos);
+}
+
+TEST(WorldClearanceAhead, HandComputedDistances) {
+  World w;
+  w.addWall(Point2(2.0, -5.0), Point2(2.0, 5.0));  // a wall across, x = 2
+  // Facing it: the front face (x = 0.45) is 1.55 m away; sideways the wall is never met.
+  EXPECT_NEAR(clearanceAhead(w, kFootprint, WorldPose(0, 0, 0), Vec2(1, 0)), 1.55, 1e-9);
+  EXPECT_EQ(clearanceAhead(w, kFootprint, WorldPose(0, 0, 0), Vec2(0, 1)),
+            std::numeric_limits<double>::infinity());
+  // Turned 90 deg: the side face leads, 2 - 0.40 = 1.60 m.
+  EXPECT_NEAR(clearanceAhead(w, kFootprint, WorldPose(0, 0, kPi / 2), Vec2(1, 0)), 1.60, 1e-9);
+  // Diagonal motion: the corner (0.45, 0.40) leads; along (1, 1)/sqrt2 it meets x = 2 after
+  // (2 - 0.45) sqrt2 = 2.192 m. Beyond max_range: +inf.
+  EXPECT_NEAR(clearanceAhead(w, kFootprint, WorldPose(0, 0, 0), Vec2(1, 1)),
+              1.55 * std::sqrt(2.0), 1e-9);
+  EXPECT_EQ(clearanceAhead(w, kFootprint, WorldPose(0, 0, 0), Vec2(1, 1), 2.0),
+            std::numeric_limits<double>::infinity());
+  // A post 3 cm wide straight ahead of the middle of the front face is seen (rays every 5 cm
+  // include the face's centre).
+  World post;
+  post.addBox(Point2(1.0, 0.0), 0.03, 0.03);
+  EXPECT_NEAR(clearanceAhead(post, kFootprint, WorldPose(0, 0, 0), Vec2(1, 0)), 1.0 - 0.015 - 0.45,
+              1e-9);
+}
+
+}  // namespace

@@ -1,0 +1,94 @@
+#include "world_markers.h"
+
+#include <geometry_msgs/Point.h>
+
+namespace iwander_cbmpc {
+namespace ros_node {
+namespace {
+
+constexpr double kObstacleHeight = 0.5;  // drawn height of circles [m]; the sim is planar
+
+geometry_msgs::Point point(const Point2& p, double z = 0.0) {
+  geometry_msgs::Point m;
+  m.x = p.x();
+  m.y = p.y();
+  m.z = z;
+  return m;
+}
+
+visualization_msgs::Marker base(const std::string& frame, const ros::Time& stamp,
+                                const std::string& ns, int id, int type) {
+  visualization_msgs::Marker m;
+  m.header.frame_id = frame;
+  m.header.stamp = stamp;
+  m.ns = ns;
+  m.id = id;
+  m.type = type;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = 1.0;
+  m.color.a = 1.0;
+  m.frame_locked = false;
+  return m;
+}
+
+}  // namespace
+
+visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const std::string& frame,
+                                             const ros::Time& stamp) {
+  visualization_msgs::MarkerArray out;
+  int id = 0;
+  for (const sim::Obstacle& o : world.world.obstacles()) {
+    if (o.type == sim::ObstacleType::kCircle) {
+      auto m = base(frame, stamp, "obstacles", id++, visualization_msgs::Marker::CYLINDER);
+      m.pose.position = point(o.center, 0.5 * kObstacleHeight);
+      m.scale.x = m.scale.y = 2.0 * o.radius;
+      m.scale.z = kObstacleHeight;
+      m.color.r = 0.95f;
+      m.color.g = 0.6f;
+      m.color.b = 0.15f;
+      out.markers.push_back(m);
+      continue;
+    }
+    auto m = base(frame, stamp, "obstacles", id++, visualization_msgs::Marker::LINE_STRIP);
+    m.scale.x = 0.03;  // line width [m]
+    m.color.r = 0.95f;  // orange: visible on RViz's dark background
+    m.color.g = 0.6f;
+    m.color.b = 0.15f;
+    for (const Point2& p : o.outline) m.points.push_back(point(p));
+    if (o.closed && !o.outline.empty()) m.points.push_back(point(o.outline.front()));
+    out.markers.push_back(m);
+  }
+  if (world.has_goal) {
+    auto m = base(frame, stamp, "goal", 0, visualization_msgs::Marker::SPHERE);
+    m.pose.position = point(world.goal, 0.05);
+    m.scale.x = m.scale.y = m.scale.z = 0.2;
+    m.color.r = 0.1f;
+    m.color.g = 0.4f;
+    m.color.b = 0.9f;
+    out.markers.push_back(m);
+  }
+  if (!world.route.empty()) {
+    auto m = base(frame, stamp, "route", 0, visualization_msgs::Marker::LINE_LIST);
+    m.scale.x = 0.015;
+    m.color.r = 0.1f;
+    m.color.g = 0.4f;
+    m.color.b = 0.9f;
+    m.color.a = 0.6f;
+    Point2 from = world.start.head<2>();
+    for (const Point2& to : world.route) {
+      // Dashes of 0.1 m every 0.2 m.
+      const double length = (to - from).norm();
+      for (double s = 0.0; s < length; s += 0.2) {
+        m.points.push_back(point(from + (to - from) * (s / length)));
+        m.points.push_back(point(from + (to - from) * (std::min(s + 0.1, length) / length)));
+      }
+      from = to;
+    }
+    if (!m.points.empty()) out.markers.push_back(m);
+  }
+  return out;
+}
+
+}  // namespace ros_node
+}  // namespace iwander_cbmpc
