@@ -49,3 +49,6 @@ lidar_rear_left_frame: lidar_rear_left
 #   scan_timeout_s: 0.1           # a scan older than this is stale (4 periods at 40 Hz) [s]
 #   wrench_timeout_s: 0.2         # [s]
 #   future_tolerance_s: 0.05      # [s]
+#   min_valid_beam_fraction: 0.5  # a scan with fewer non-NaN beams is blind [-]
+#   max_plausible_force: 200.0    # a larger planar force brakes (a fall, a fault) [N]
+#   max_plausible_torque: 40.0    # [N m]

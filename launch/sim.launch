@@ -12,7 +12,7 @@
   <arg name="user" default="blindfolded" doc="blindfolded (pushes toward B) | sighted (walks the route)"/>
   <arg name="reverse" default="false" doc="walk the task from B back to A"/>
   <arg name="seed" default="1" doc="LiDAR and user noise"/>
-  <arg name="speed_up" default="1.0" doc="simulated seconds per wall-clock second (0: unpaced)"/>
+  <arg name="speed_up" default="1.0" doc="simulated seconds per wall-clock second, at most 10"/>
   <arg name="timeout" default="120" doc="the trial ends after this much simulated time [s]"/>
   <arg name="headless" default="false" doc="no RViz, whatever rviz says"/>
   <arg name="rviz" default="false"/>

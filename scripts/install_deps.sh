@@ -15,6 +15,8 @@ PACKAGES=(
   libdiagnostic-updater-dev libdiagnostic-msgs-dev
   python3-rostest python3-roslaunch python3-rospy python3-geometry-msgs python3-sensor-msgs
   python3-tf2-ros
+  # the protocol analysis (issue 5), under Debian's /usr/bin/python3
+  python3-scipy python3-matplotlib python3-statsmodels python3-pandas
 )
 
 missing=()

@@ -4,7 +4,7 @@
 # world with a blindfolded user, once with the CB-MPC and once with the admittance baseline,
 # and prints per controller: B reached, time, collisions, minimum clearance and slack use.
 #
-#   scripts/run_demo.sh            headless at 4x real time (RViz too when a display is set)
+#   scripts/run_demo.sh            headless at 2x real time (RViz too when a display is set)
 #   scripts/run_demo.sh --rviz     opens RViz on the same runs, at real time
 #   scripts/run_demo.sh --headless never RViz
 # Other worlds: WORLD=u_corridor USER_MODEL=sighted scripts/run_demo.sh
@@ -21,7 +21,7 @@ for arg in "$@"; do
 done
 world="${WORLD:-ab_front}"
 user="${USER_MODEL:-blindfolded}"
-speed_up=4
+speed_up=2
 if [ "$rviz" = true ]; then speed_up=1; fi
 
 "$root/scripts/build.sh"

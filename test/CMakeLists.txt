@@ -23,9 +23,12 @@ endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.
 iwander_gtest(core test_closed_loop iwander_cbmpc_sim)
 
-foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_walker_simulation)
+foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_walker_simulation
+        test_fault_closed_loop)
   iwander_gtest(sim ${suite} iwander_cbmpc_sim)
 endforeach()
+# The simulated protocol of the paper's experiments (issue 5).
+iwander_gtest(sim test_protocol iwander_cbmpc_sim)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
 iwander_gtest(perception test_scan_fusion iwander_cbmpc_perception)
@@ -50,7 +53,6 @@ add_test(NAME test_capi_ctypes
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_ctypes.py
           $<TARGET_FILE:iwander_cbmpc_capi>)
 set_tests_properties(test_capi_ctypes PROPERTIES LABELS "unit;capi")
-
 # The benchmark tool end to end on the first instances of the shared set, scored by score.py.
 set(IWANDER_BENCH_DIR "${PROJECT_SOURCE_DIR}/../shared/bench" CACHE PATH
   "Folder of the omni-cbf-mpc solver benchmark (instances/, best_costs.json, score.py)")
@@ -58,6 +60,18 @@ add_test(NAME test_solve_instances
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_solve_instances.py
           $<TARGET_FILE:cbmpc_solve_instances> ${IWANDER_BENCH_DIR})
 set_tests_properties(test_solve_instances PROPERTIES LABELS "integration")
+
+# The protocol end to end: cbmpc_protocol --quick (2 subjects, obstacle task, run with 2 jobs and
+# with 1) into the build tree, then the analysis script and a check of its report; and the
+# analysis alone on synthetic degenerate fixtures (n too small, no variance, one controller).
+add_test(NAME test_protocol_quick
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_protocol_quick.py
+          $<TARGET_FILE:cbmpc_protocol> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/protocol_quick)
+set_tests_properties(test_protocol_quick PROPERTIES LABELS "integration" TIMEOUT 120)
+add_test(NAME test_analyze_protocol
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_analyze_protocol.py
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/analyze_protocol_fixtures)
+set_tests_properties(test_analyze_protocol PROPERTIES LABELS "unit;tools" TIMEOUT 120)
 
 # The core, perception and simulator trees must stay ROS-free (ROS headers are on the system
 # include path, so only a test can hold this line).
@@ -78,6 +92,9 @@ if(IWANDER_BUILD_ROS)
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
           future_stamp admittance_forward_push tf_lost sim_front_cbmpc sim_front_admittance
           sim_corridor_cbmpc sim_corridor_reversed_cbmpc
+          fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0
+          fault_valid_beams_10 fault_valid_beams_50 fault_ft_silent fault_wrench_spike
+          fault_clock_jump
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
@@ -91,6 +108,8 @@ if(IWANDER_BUILD_ROS)
   set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
     rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc PROPERTIES
     RESOURCE_LOCK simulator_stack TIMEOUT 180)
+  # Fault injection through the whole stack (issue 6): lighter (2x, about 10 s each), run two
+  # at a time beside the other tests.
 endif()
 
 if(IWANDER_BUILD_ROS)

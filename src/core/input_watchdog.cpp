@@ -1,7 +1,9 @@
 #include "iwander_cbmpc/core/input_watchdog.h"
 
 #include <cmath>
+#include <array>
 #include <cstdio>
+#include <string>
 
 namespace iwander_cbmpc {
 namespace {
@@ -40,6 +42,15 @@ std::vector<SettingsViolation> WatchdogSettings::validate() const {
   if (!(std::isfinite(future_tolerance_s) && future_tolerance_s >= 0.0)) {
     out.push_back({"future_tolerance_s", "must be finite and >= 0 [s]"});
   }
+  if (!(min_valid_beam_fraction > 0.0 && min_valid_beam_fraction <= 1.0)) {
+    out.push_back({"min_valid_beam_fraction", "must be in (0, 1]"});
+  }
+  if (!(std::isfinite(max_plausible_force) && max_plausible_force > 0.0)) {
+    out.push_back({"max_plausible_force", "must be finite and > 0 [N]"});
+  }
+  if (!(std::isfinite(max_plausible_torque) && max_plausible_torque > 0.0)) {
+    out.push_back({"max_plausible_torque", "must be finite and > 0 [N m]"});
+  }
   return out;
 }
 
@@ -65,19 +76,37 @@ SafetyDecision decideSafetyAction(const WatchdogSettings& s, const InputHealth& 
     d.reason = ageText("wrench", h.wrench_age_s);
     return d;
   }
-  const bool lost0 = stale(h.scan_age_s[0], s.scan_timeout_s);
-  const bool lost1 = stale(h.scan_age_s[1], s.scan_timeout_s);
-  if (lost0 && lost1) {
-    d.reason = "both LiDARs lost: " + ageText("front-right scan", h.scan_age_s[0]) + ", " +
-               ageText("rear-left scan", h.scan_age_s[1]);
+  if (!(h.wrench_force_n <= s.max_plausible_force && h.wrench_torque_nm <= s.max_plausible_torque)) {
+    char buffer[128];
+    std::snprintf(buffer, sizeof buffer,
+                  "wrench implausible (%.0f N, %.1f N m): a fall or a sensor fault",
+                  h.wrench_force_n, h.wrench_torque_nm);
+    d.reason = buffer;
     return d;
   }
-  if (lost0 || lost1) {
+  const char* names[kLidarCount] = {"front-right scan", "rear-left scan"};
+  std::array<bool, kLidarCount> lost{};
+  std::array<std::string, kLidarCount> why;
+  for (int l = 0; l < kLidarCount; ++l) {
+    if (stale(h.scan_age_s[l], s.scan_timeout_s)) {
+      lost[l] = true;
+      why[l] = ageText(names[l], h.scan_age_s[l]);
+    } else if (!(h.scan_valid_fraction[l] >= s.min_valid_beam_fraction)) {
+      lost[l] = true;
+      char buffer[96];
+      std::snprintf(buffer, sizeof buffer, "%s blind (%.0f %% valid beams)", names[l],
+                    100.0 * h.scan_valid_fraction[l]);
+      why[l] = buffer;
+    }
+  }
+  if (lost[0] && lost[1]) {
+    d.reason = "both LiDARs lost: " + why[0] + ", " + why[1];
+    return d;
+  }
+  if (lost[0] || lost[1]) {
     d.action = SafetyAction::kDegrade;
-    d.lost_lidar = lost0 ? 0 : 1;
-    d.reason = ageText(lost0 ? "front-right scan" : "rear-left scan",
-                       h.scan_age_s[d.lost_lidar]) +
-               ": motion toward its corner and turning are braked";
+    d.lost_lidar = lost[0] ? 0 : 1;
+    d.reason = why[d.lost_lidar] + ": motion toward its corner and turning are braked";
     return d;
   }
   d.action = SafetyAction::kNormal;

@@ -112,6 +112,10 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
   last_scan_[lidar] = msg;
   scan_received_[lidar] = ros::SteadyTime::now();
+  std::size_t valid = 0;
+  for (const float r : msg->ranges) valid += std::isnan(r) ? 0 : 1;
+  scan_valid_fraction_[lidar] =
+      msg->ranges.empty() ? 0.0 : static_cast<double>(valid) / static_cast<double>(msg->ranges.size());
   scan_rate_[lidar].tick(*scan_received_[lidar]);
 }
 
@@ -176,21 +180,25 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   health.armed = armed_;
   health.not_armed_reason = not_armed_reason_;
   // A message is as old as the older of its receipt (steady clock) and its stamp (ROS clock):
-  // a starved node must not act on a scan taken long before it got to it.
+  // a starved node must not act on a scan taken long before it got to it. Under
+  // /use_sim_time the world moves only with the simulated clock (a simulator may pause it to
+  // wait for this node), so wall-clock receipt ages mean nothing there: the stamp alone
+  // counts, unless it is zero.
   const double ros_now = ros::Time::now().toSec();
-  const auto stampAge = [ros_now](const std_msgs::Header& h) {
-    return h.stamp.isZero() ? 0.0 : ros_now - h.stamp.toSec();
+  const bool sim_time = ros::Time::isSimTime();
+  const auto messageAge = [&](const std::optional<SteadyTime>& received,
+                              const std_msgs::Header* header) {
+    const bool stamped = header != nullptr && !header->stamp.isZero();
+    const double stamp_age = stamped ? ros_now - header->stamp.toSec() : 0.0;
+    if (sim_time && stamped) return stamp_age;
+    return std::max(ageOf(received, now), stamp_age);
   };
   for (int l = 0; l < kLidarCount; ++l) {
-    health.scan_age_s[l] = ageOf(scan_received_[l], now);
-    if (last_scan_[l]) {
-      health.scan_age_s[l] = std::max(health.scan_age_s[l], stampAge(last_scan_[l]->header));
-    }
+    health.scan_age_s[l] =
+        messageAge(scan_received_[l], last_scan_[l] ? &last_scan_[l]->header : nullptr);
   }
-  health.wrench_age_s = ageOf(wrench_received_, now);
-  if (last_wrench_) {
-    health.wrench_age_s = std::max(health.wrench_age_s, stampAge(last_wrench_->header));
-  }
+  health.wrench_age_s =
+      messageAge(wrench_received_, last_wrench_ ? &last_wrench_->header : nullptr);
 
   std::array<perception::MountPose, kLidarCount> mounts;
   std::string tf_error;
@@ -202,6 +210,16 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   if (armed_ && health.tf_available && last_wrench_) {
     health.tf_available = wrenchInBase(wrench, tf_error);
   }
+  for (int l = 0; health.tf_available && l < kLidarCount; ++l) {
+    // A scan the fusion would reject is no view at all: the LiDAR is blind this period.
+    if (last_scan_[l] &&
+        fusion_->check(toScan(*last_scan_[l]), mounts[l]) != perception::ScanError::kOk) {
+      scan_valid_fraction_[l] = 0.0;
+    }
+  }
+  health.scan_valid_fraction = scan_valid_fraction_;
+  health.wrench_force_n = std::hypot(wrench.x(), wrench.y());
+  health.wrench_torque_nm = std::abs(wrench.z());
   health.max_stamp_lead_s = -std::numeric_limits<double>::infinity();
   for (int l = 0; l < kLidarCount; ++l) {
     if (last_scan_[l]) {
@@ -214,6 +232,10 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
         std::max(health.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
   }
   decision_ = decideSafetyAction(config_.watchdog, health);
+  if (static_cast<int>(decision_.action) > static_cast<int>(worst_action_)) {
+    worst_action_ = decision_.action;  // SafetyAction is ordered by severity
+    worst_reason_ = decision_.reason;
+  }
   if (health.tf_available && !lost_lidar_guard_) {
     // Which motion a lost LiDAR leaves unseen follows from the mounts as tf reports them.
     lost_lidar_guard_ = std::make_unique<LostLidarGuard>(std::array<Eigen::Vector2d, kLidarCount>{
@@ -243,7 +265,7 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   const PointList& obstacles = fusion_->obstacles();
 
   Input velocity = command_;
-  if (last_odom_ && ageOf(odom_received_, now) <= kOdometryTimeout) {
+  if (last_odom_ && messageAge(odom_received_, &last_odom_->header) <= kOdometryTimeout) {
     const auto& t = last_odom_->twist.twist;
     const Input measured(t.linear.x, t.linear.y, t.angular.z);
     if (measured.allFinite()) velocity = measured;
@@ -327,7 +349,16 @@ void ControllerNode::onControlTick() {
     wrench_latency_ms_.push_back(1e3 * (ros::SteadyTime::now() - *wrench_received_).toSec());
     if (wrench_latency_ms_.size() > kSolveTimeWindow) wrench_latency_ms_.pop_front();
   }
-  diagnostics_.update();
+  // diagnostic_updater schedules on ROS time: after the clock jumps back it would stay silent
+  // for the whole jump. Report at once instead, which also restarts its schedule.
+  const ros::Time ros_now = ros::Time::now();
+  if (ros_now < last_ros_time_) {
+    ROS_WARN_STREAM("ROS time jumped back by " << (last_ros_time_ - ros_now).toSec() << " s");
+    diagnostics_.force_update();
+  } else {
+    diagnostics_.update();
+  }
+  last_ros_time_ = ros_now;
 }
 
 void ControllerNode::publishCommand(const Input& command) {
@@ -350,6 +381,11 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   }
   const ros::SteadyTime now = ros::SteadyTime::now();
   status.add("safety action", toString(decision_.action));
+  // A fault shorter than the reporting period (a 50 ms wrench spike) must still show up.
+  status.add("worst action since last report", toString(worst_action_));
+  status.add("worst action reason", worst_reason_);
+  worst_action_ = decision_.action;
+  worst_reason_ = decision_.reason;
   status.add("controller", config_.controller);
   status.add("armed", armed_);
   for (int l = 0; l < kLidarCount; ++l) {

@@ -82,6 +82,12 @@ class ControllerNode {
   nav_msgs::Odometry::ConstPtr last_odom_;
   std::optional<SteadyTime> odom_received_;
   std::array<std::uint64_t, kLidarCount> scans_rejected_{};
+  /// Valid (non-NaN) beam fraction of the last scan; 0 after the fusion rejected one.
+  std::array<double, kLidarCount> scan_valid_fraction_{{1.0, 1.0}};
+  /// The most severe action decided since the last /diagnostics report, and why.
+  SafetyAction worst_action_ = SafetyAction::kNormal;
+  ros::Time last_ros_time_;  ///< of the previous control tick, to notice a clock jump back
+  std::string worst_reason_;
   std::array<RateMeter, kLidarCount> scan_rate_;
   RateMeter wrench_rate_;
   RateMeter odom_rate_;

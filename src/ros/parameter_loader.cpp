@@ -192,6 +192,12 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> double& { return c.watchdog.wrench_timeout_s; }),
       doubleEntry("watchdog/future_tolerance_s",
                   [](NodeConfig& c) -> double& { return c.watchdog.future_tolerance_s; }),
+      doubleEntry("watchdog/min_valid_beam_fraction",
+                  [](NodeConfig& c) -> double& { return c.watchdog.min_valid_beam_fraction; }),
+      doubleEntry("watchdog/max_plausible_force",
+                  [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_force; }),
+      doubleEntry("watchdog/max_plausible_torque",
+                  [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_torque; }),
   };
 }
 

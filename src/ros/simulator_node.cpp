@@ -5,20 +5,24 @@
 // like a base driver, stops on a command older than 0.25 s. The static mounts come from
 // robot.launch, as on the robot.
 //
-// Time: under /use_sim_time the node owns the clock. It publishes /clock itself, one period
-// after another, paced at most at speed_up times real time (speed_up 0: unpaced), and in
-// lockstep with the controller: once a command is due (lockstep_period_s, the controller's
-// period T, after the last cmd_vel) the clock waits for the next cmd_vel, up to
-// lockstep_timeout_s of wall time (then it goes on, and the base's command timeout stops a
-// walker whose controller died). So a loaded machine slows the run down instead of starving
-// the controller, and a trial's outcome does not depend on the machine's speed. Without
-// /use_sim_time it runs on the wall clock and speed_up must be 1.
+// Time: under /use_sim_time the node owns the clock and publishes /clock every 40 Hz tick,
+// after that tick's scans, wrench and odometry, in lockstep with the controller: the
+// controller's timer fires on every fourth tick (its period T = lockstep_period_s), and at
+// those ticks the clock waits for the step's cmd_vel (up to lockstep_timeout_s of wall time;
+// then it goes on, and the base's command timeout stops a walker whose controller died). The
+// command drives the base from that tick on, as on a robot without latency, so a loaded
+// machine slows the run down instead of delaying the controller's answer. Until the first
+// command the clock waits after every tick, which finds the controller's phase. Runs are
+// paced at most at speed_up (<= 10) times real time. lockstep_period_s 0 never waits.
+// Without /use_sim_time it runs on the wall clock and speed_up must be 1.
 //
-// The trial: the user starts pushing start_delay_s after the first cmd_vel arrives (so a
-// controller that is still starting does not make a blindfolded user feel "blocked"), and the
-// trial ends when the user reaches the goal or after timeout_s. Then the node logs one
-// summary line, publishes it latched on sim/trial_summary, writes it to summary_file if given,
-// and exits when exit_when_done (sim.launch makes the node required, so the launch ends).
+// Fault injection (issue 6; rostests test/ros/fault_*.test): ~fault names one fault that
+// starts fault_start_s after the trial start and lasts fault_duration_s; sim/fault_active
+// (Bool, latched) says when. lidar_silent (fault_lidar stops publishing), lidars_silent (both),
+// frozen_stamp (fault_lidar keeps publishing with the stamp of the fault's start),
+// valid_beams (fault_lidar's beams are NaN except a fault_valid_fraction of them, evenly spread),
+// ft_silent (no wrench), wrench_spike (the user's wrench times fault_spike_factor),
+// clock_jump (the clock jumps back by fault_clock_jump_s at the fault's start).
 //
 // The simulator's odometry is perfect: the odom frame is the world frame of the world file.
 // Extra topics for tests and tools: sim/ground_truth (Odometry), sim/collisions (Int32, latched
@@ -32,6 +36,7 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/Int32.h>
 #include <std_msgs/String.h>
@@ -91,6 +96,13 @@ struct SimulatorParams {
   std::string controller_label;
   double lockstep_period_s = OcpSettings().step_s;  // the controller's T; 0: no lockstep
   double lockstep_timeout_s = 0.5;
+  std::string fault = "none";
+  int fault_lidar = 0;  // 0 front-right, 1 rear-left
+  double fault_start_s = 4.0;
+  double fault_duration_s = 2.0;
+  double fault_valid_fraction = 0.1;
+  double fault_spike_factor = 10.0;
+  double fault_clock_jump_s = 2.0;
 };
 
 SimulatorParams loadParams(const ros::NodeHandle& pnh) {
@@ -119,9 +131,39 @@ SimulatorParams loadParams(const ros::NodeHandle& pnh) {
   if (!(std::isfinite(p.lockstep_timeout_s) && p.lockstep_timeout_s > 0.0)) {
     throw std::runtime_error("~lockstep_timeout_s must be finite and > 0");
   }
+  pnh.param("fault", p.fault, p.fault);
+  static const char* const kFaults[] = {"none",        "lidar_silent", "lidars_silent",
+                                        "frozen_stamp", "valid_beams",  "ft_silent",
+                                        "wrench_spike", "clock_jump"};
+  if (std::find(std::begin(kFaults), std::end(kFaults), p.fault) == std::end(kFaults)) {
+    throw std::runtime_error("~fault '" + p.fault + "' is not one of the documented faults");
+  }
+  std::string lidar = "front_right";
+  pnh.param("fault_lidar", lidar, lidar);
+  if (lidar != "front_right" && lidar != "rear_left") {
+    throw std::runtime_error("~fault_lidar must be front_right or rear_left");
+  }
+  p.fault_lidar = lidar == "front_right" ? 0 : 1;
+  pnh.param("fault_start_s", p.fault_start_s, p.fault_start_s);
+  pnh.param("fault_duration_s", p.fault_duration_s, p.fault_duration_s);
+  pnh.param("fault_valid_fraction", p.fault_valid_fraction, p.fault_valid_fraction);
+  pnh.param("fault_spike_factor", p.fault_spike_factor, p.fault_spike_factor);
+  pnh.param("fault_clock_jump_s", p.fault_clock_jump_s, p.fault_clock_jump_s);
+  if (!(std::isfinite(p.fault_start_s) && p.fault_start_s >= 0.0 &&
+        std::isfinite(p.fault_duration_s) && p.fault_duration_s >= 0.0 &&
+        p.fault_valid_fraction >= 0.0 && p.fault_valid_fraction <= 1.0 &&
+        std::isfinite(p.fault_spike_factor) && std::isfinite(p.fault_clock_jump_s) &&
+        p.fault_clock_jump_s >= 0.0)) {
+    throw std::runtime_error("~fault_* parameters out of range");
+  }
+  if (p.fault == "clock_jump" && !ros::Time::isSimTime()) {
+    throw std::runtime_error("~fault clock_jump needs /use_sim_time (the node owns /clock)");
+  }
   if (p.seed < 0) throw std::runtime_error("~seed must be >= 0");
-  if (!(std::isfinite(p.speed_up) && p.speed_up >= 0.0)) {
-    throw std::runtime_error("~speed_up must be finite and >= 0 (0: as fast as possible)");
+  // Unpaced or much faster, the 40 Hz scans outrun the controller's message handling (their
+  // stamps fall behind /clock and the watchdog rightly calls them stale).
+  if (!(std::isfinite(p.speed_up) && p.speed_up > 0.0 && p.speed_up <= 10.0)) {
+    throw std::runtime_error("~speed_up must be in (0, 10]");
   }
   if (!ros::Time::isSimTime() && p.speed_up != 1.0) {
     throw std::runtime_error("~speed_up != 1 needs /use_sim_time true (the node owns /clock)");
@@ -183,6 +225,8 @@ class SimulatorNode {
     collision_pub_ = nh_.advertise<geometry_msgs::PointStamped>("sim/collision", 10);
     summary_pub_ = nh_.advertise<std_msgs::String>("sim/trial_summary", 1, true);
     markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("sim/world_markers", 1, true);
+    fault_pub_ = nh_.advertise<std_msgs::Bool>("sim/fault_active", 1, true);
+    publishFaultActive(false);
     cmd_sub_ = nh_.subscribe("cmd_vel", 1, &SimulatorNode::onCommand, this);
     slack_sub_ = nh_.subscribe("cbmpc/max_slack", 10, &SimulatorNode::onSlack, this);
     publishCollisionCount();
@@ -195,39 +239,52 @@ class SimulatorNode {
   void run() {
     publishClock();
     markers_pub_.publish(worldMarkers(world_, "odom", now_));
-    const ros::WallTime wall_start = ros::WallTime::now();
-    const ros::Time sim_start = now_;
+    pace_wall_start_ = ros::WallTime::now();
+    pace_sim_start_ = now_;
+    const bool sim_time = ros::Time::isSimTime();
+    const bool lockstep = sim_time && params_.lockstep_period_s > 0.0;
+    const long ticks_per_step =
+        std::max(1L, std::lround(params_.lockstep_period_s / kPeriod));
+    long ticks = 0;
     while (ros::ok()) {
       ros::spinOnce();
       tick();
+      ++ticks;
       if (finished_ && params_.exit_when_done) break;
-      if (ros::Time::isSimTime()) {
-        waitForDueCommand();
-        if (params_.speed_up > 0.0) {
-          const ros::WallTime due =
-              wall_start + ros::WallDuration((now_ - sim_start).toSec() / params_.speed_up);
-          const ros::WallDuration wait = due - ros::WallTime::now();
-          if (wait > ros::WallDuration(0.0)) wait.sleep();
-        }
-      } else {
+      if (!sim_time) {
         ros::Duration(kPeriod).sleep();
+        continue;
+      }
+      const std::uint64_t seen = commands_received_;
+      publishClock();
+      if (lockstep && phase_ < 0) {
+        // Not in step yet: wait after every tick; the tick whose clock the controller answers
+        // is one of its deadlines, and every ticks_per_step-th tick after it is too.
+        if (waitForCommand(seen)) phase_ = ticks % ticks_per_step;
+      } else if (lockstep && ticks % ticks_per_step == phase_) {
+        if (!waitForCommand(seen)) ++lockstep_timeouts_;
+      }
+      {
+        const ros::WallTime due =
+            pace_wall_start_ +
+            ros::WallDuration((now_ - pace_sim_start_).toSec() / params_.speed_up);
+        const ros::WallDuration wait = due - ros::WallTime::now();
+        if (wait > ros::WallDuration(0.0)) wait.sleep();
       }
     }
   }
 
  private:
-  // Lockstep (see the file comment): blocks while a command is due and has not come.
-  void waitForDueCommand() {
-    if (params_.lockstep_period_s <= 0.0 || command_time_.isZero()) return;
-    constexpr double kEpsilon = 1e-6;  // the clock advances in exact periods of 25 ms
-    if ((now_ - command_time_).toSec() < params_.lockstep_period_s - kEpsilon) return;
-    const std::uint64_t seen = commands_received_;
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.lockstep_timeout_s);
+  // Lockstep (see the file comment): waits up to lockstep_timeout_s of wall time for a
+  // cmd_vel newer than `seen`; true if it came.
+  bool waitForCommand(std::uint64_t seen) {
+    const ros::WallTime give_up =
+        ros::WallTime::now() + ros::WallDuration(params_.lockstep_timeout_s);
     while (ros::ok() && commands_received_ == seen && ros::WallTime::now() < give_up) {
       ros::WallDuration(0.0002).sleep();
       ros::spinOnce();
     }
-    if (commands_received_ == seen) ++lockstep_timeouts_;
+    return commands_received_ != seen;
   }
 
   void onCommand(const geometry_msgs::Twist::ConstPtr& m) {
@@ -272,11 +329,29 @@ class SimulatorNode {
     const double clearance = world_.world.clearance(pose, footprint_);
     if (running) min_clearance_ = std::min(min_clearance_, clearance);
 
+    const bool fault = updateFault(running);
     const sim::LegModel legs;
-    scan_pub_[0].publish(
-        toMessage(front_->scan(world_.world, pose, legs, now_.toSec()), "lidar_front_right", now_));
-    scan_pub_[1].publish(
-        toMessage(rear_->scan(world_.world, pose, legs, now_.toSec()), "lidar_rear_left", now_));
+    const char* frames[2] = {"lidar_front_right", "lidar_rear_left"};
+    sim::LidarSim* lidars[2] = {front_.get(), rear_.get()};
+    for (int l = 0; l < 2; ++l) {
+      sensor_msgs::LaserScan scan =
+          toMessage(lidars[l]->scan(world_.world, pose, legs, now_.toSec()), frames[l], now_);
+      const bool hit = fault && (l == params_.fault_lidar || params_.fault == "lidars_silent");
+      if (hit && (params_.fault == "lidar_silent" || params_.fault == "lidars_silent")) continue;
+      if (hit && params_.fault == "frozen_stamp") scan.header.stamp = fault_began_;
+      if (hit && params_.fault == "valid_beams") {
+        // Exactly ceil(n f) beams stay valid, spread evenly (beam i is kept when the running
+        // count ceil((i + 1) f) steps up), so the fraction is known, not drawn.
+        const double f = params_.fault_valid_fraction;
+        for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+          const bool keep = std::ceil((static_cast<double>(i) + 1.0) * f - 1e-9) >
+                            std::ceil(static_cast<double>(i) * f - 1e-9);
+          if (!keep) scan.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+        }
+      }
+      scan_pub_[l].publish(scan);
+    }
+    if (fault && params_.fault == "wrench_spike") w *= params_.fault_spike_factor;
 
     geometry_msgs::WrenchStamped wrench;
     wrench.header.stamp = now_;
@@ -284,7 +359,7 @@ class SimulatorNode {
     wrench.wrench.force.x = w.x();
     wrench.wrench.force.y = w.y();
     wrench.wrench.torque.z = w.z();
-    wrench_pub_.publish(wrench);
+    if (!(fault && params_.fault == "ft_silent")) wrench_pub_.publish(wrench);
 
     geometry_msgs::TransformStamped t;
     t.header.stamp = now_;
@@ -328,13 +403,44 @@ class SimulatorNode {
       publishCollisionCount();
     }
 
-    // The clock last: a controller step it triggers finds this tick's scans already queued.
-    publishClock();
-
     if (running) {
       const double elapsed = (now_ - trial_start_).toSec();
       if (user_->reachedGoal() || elapsed >= params_.timeout_s) finish(elapsed);
     }
+  }
+
+  // Starts and ends the configured fault; true while it is active. A clock jump happens once,
+  // at the start.
+  bool updateFault(bool running) {
+    if (params_.fault == "none" || !running) return fault_active_;
+    const double since_start = (now_ - trial_start_).toSec();
+    if (!fault_done_ && !fault_active_ && since_start >= params_.fault_start_s) {
+      fault_active_ = true;
+      fault_began_ = now_;
+      fault_ends_ = now_ + ros::Duration(params_.fault_duration_s);
+      ROS_WARN_STREAM("simulator: fault '" << params_.fault << "' starts");
+      if (params_.fault == "clock_jump") {
+        now_ -= ros::Duration(params_.fault_clock_jump_s);
+        trial_start_ -= ros::Duration(params_.fault_clock_jump_s);  // the trial keeps its length
+        fault_ends_ = now_ + ros::Duration(params_.fault_duration_s);
+        pace_wall_start_ = ros::WallTime::now();  // pace on from here, not catch up 2 s
+        pace_sim_start_ = now_;
+        phase_ = -1;  // the controller's timer restarts on the jumped clock: find it again
+      }
+      publishFaultActive(true);
+    } else if (fault_active_ && now_ >= fault_ends_) {
+      fault_active_ = false;
+      fault_done_ = true;
+      ROS_WARN_STREAM("simulator: fault '" << params_.fault << "' ends");
+      publishFaultActive(false);
+    }
+    return fault_active_;
+  }
+
+  void publishFaultActive(bool active) {
+    std_msgs::Bool b;
+    b.data = active;
+    fault_pub_.publish(b);
   }
 
   void publishCollisionCount() {
@@ -385,6 +491,7 @@ class SimulatorNode {
   ros::Publisher collision_pub_;
   ros::Publisher summary_pub_;
   ros::Publisher markers_pub_;
+  ros::Publisher fault_pub_;
   ros::Subscriber cmd_sub_;
   ros::Subscriber slack_sub_;
   tf2_ros::TransformBroadcaster tf_;
@@ -399,6 +506,13 @@ class SimulatorNode {
   double path_length_ = 0.0;
   std::uint64_t commands_received_ = 0;
   int lockstep_timeouts_ = 0;  // due commands that did not come within lockstep_timeout_s
+  long phase_ = -1;  // ticks % ticks_per_step at the controller's deadlines; -1: not known yet
+  ros::WallTime pace_wall_start_;  // speed_up pacing: wall and simulated time it counts from
+  ros::Time pace_sim_start_;
+  bool fault_active_ = false;
+  bool fault_done_ = false;
+  ros::Time fault_began_;
+  ros::Time fault_ends_;
 };
 
 }  // namespace

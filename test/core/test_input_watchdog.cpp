@@ -107,6 +107,63 @@ TEST(InputWatchdog, SettingsValidate) {
   s.scan_timeout_s = 0.0;
   s.future_tolerance_s = -1.0;
   EXPECT_EQ(s.validate().size(), 2u);
+  for (double bad : {0.0, 1.5, std::nan("")}) {
+    WatchdogSettings f;
+    f.min_valid_beam_fraction = bad;
+    ASSERT_EQ(f.validate().size(), 1u) << bad;
+    EXPECT_EQ(f.validate()[0].key, "min_valid_beam_fraction");
+  }
+  WatchdogSettings w;
+  w.max_plausible_force = 0.0;
+  w.max_plausible_torque = kInf;
+  ASSERT_EQ(w.validate().size(), 2u);
+  EXPECT_EQ(w.validate()[0].key, "max_plausible_force");
+  EXPECT_EQ(w.validate()[1].key, "max_plausible_torque");
+}
+
+TEST(InputWatchdog, BlindLidarIsLost) {
+  // A fresh scan with 10 % valid beams sees almost nothing: no evidence of free space. At the
+  // threshold (50 %) it is usable; below it the LiDAR counts as lost, like a stale one.
+  InputHealth h = healthy();
+  h.scan_valid_fraction = {0.1, 1.0};
+  SafetyDecision d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kDegrade);
+  EXPECT_EQ(d.lost_lidar, 0);
+  EXPECT_NE(d.reason.find("front-right scan blind (10 % valid beams)"), std::string::npos)
+      << d.reason;
+  h.scan_valid_fraction = {0.5, 0.5};
+  EXPECT_EQ(decideSafetyAction(WatchdogSettings(), h).action, SafetyAction::kNormal);
+  h.scan_valid_fraction = {1.0, 0.0};  // a rejected (malformed) scan reports 0
+  d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kDegrade);
+  EXPECT_EQ(d.lost_lidar, 1);
+  h.scan_valid_fraction = {0.0, std::nan("")};  // NaN counts as blind
+  EXPECT_EQ(decideSafetyAction(WatchdogSettings(), h).action, SafetyAction::kBrake);
+  // One stale and one blind: both lost.
+  h.scan_valid_fraction = {1.0, 0.2};
+  h.scan_age_s = {kInf, 0.01};
+  d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kBrake);
+  EXPECT_NE(d.reason.find("blind"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("never received"), std::string::npos) << d.reason;
+}
+
+TEST(InputWatchdog, ImplausibleWrenchBrakes) {
+  InputHealth h = healthy();
+  h.wrench_force_n = 200.0;  // at the limit: plausible
+  h.wrench_torque_nm = 40.0;
+  EXPECT_EQ(decideSafetyAction(WatchdogSettings(), h).action, SafetyAction::kNormal);
+  h.wrench_force_n = 300.0;  // 10x a normal push
+  SafetyDecision d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kBrake);
+  EXPECT_NE(d.reason.find("wrench implausible (300 N"), std::string::npos) << d.reason;
+  h.wrench_force_n = 10.0;
+  h.wrench_torque_nm = std::nan("");
+  EXPECT_EQ(decideSafetyAction(WatchdogSettings(), h).action, SafetyAction::kBrake);
+  // A stale wrench is reported first (the wrench's value is then meaningless).
+  h.wrench_age_s = kInf;
+  EXPECT_NE(decideSafetyAction(WatchdogSettings(), h).reason.find("wrench never received"),
+            std::string::npos);
 }
 
 // The paper's mounts: front-right (0.45, -0.40) and rear-left (-0.45, 0.40).

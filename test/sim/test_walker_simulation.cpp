@@ -70,7 +70,7 @@ TEST(WalkerSimulation, CbmpcWalksTheCorridorBothWaysWithoutContact) {
     EXPECT_TRUE(r.collisions.empty()) << w.name;
     EXPECT_GT(r.min_clearance, 0.005) << w.name;
     EXPECT_EQ(r.fallbacks, 0) << w.name << ": " << r.last_fallback;
-    EXPECT_GT(r.path_length, 10.0) << w.name;  // the centre line is 10.25 m from start to B
+    EXPECT_GT(r.path_length, 12.0) << w.name;  // the centre line is 13.45 m from start to B
   }
 }
 

@@ -342,21 +342,23 @@ TEST(ShippedWorlds, UCorridor) {
   ASSERT_TRUE(f.has_goal);
   // Centred in the 1.30 m corridor the 0.80 m wide footprint has 0.25 m each side.
   EXPECT_NEAR(f.world.clearance(WorldPose(0.6, 0.0, 0.0), kFootprint), 0.25, kTol);
-  EXPECT_NEAR(f.world.clearance(WorldPose(0.6, 1.3, kPi), kFootprint), 0.25, 1e-12);
-  // Start and B lie 0.6 m outside the open ends: the front corners (-0.15, +-0.40) are
-  // sqrt(0.15^2 + 0.25^2) from the walls' ends.
-  EXPECT_NEAR(f.world.clearance(f.start, kFootprint), std::hypot(0.15, 0.25), kTol);
+  EXPECT_NEAR(f.world.clearance(WorldPose(0.6, 1.4, kPi), kFootprint), 0.25, 1e-12);
+  // Start and B lie 1.2 m outside the open ends: the front corners (-0.75, +-0.40) are
+  // sqrt(0.75^2 + 0.25^2) from the walls' ends.
+  EXPECT_NEAR(f.world.clearance(f.start, kFootprint), std::hypot(0.75, 0.25), kTol);
   EXPECT_NEAR(f.world.clearance(WorldPose(f.goal.x(), f.goal.y(), 0.0), kFootprint),
-              std::hypot(0.15, 0.25), 1e-12);
+              std::hypot(0.75, 0.25), 1e-12);
+  // The divider is 0.10 m thick: its end is a face the LiDARs can see.
+  EXPECT_NEAR(f.world.rayCast(Point2(5.0, 0.7), Vec2(-1, 0)), 0.3, kTol);
   ASSERT_FALSE(f.route.empty());
   EXPECT_EQ(f.route.back(), f.goal);
   // Width by ray: 0.65 m to each side of the lower leg's centre line.
   EXPECT_NEAR(f.world.rayCast(Point2(2, 0), Vec2(0, 1)), 0.65, kTol);
   EXPECT_NEAR(f.world.rayCast(Point2(2, 0), Vec2(0, -1)), 0.65, kTol);
-  // The centre line through the U is free all the way: 4.7 + 0.65 + 1.3 + 0.65 + 4.7 = 12 m.
+  // The centre line through the U is free all the way: 4.7 + 0.7 + 1.4 + 0.7 + 4.7 = 12.2 m.
   for (double x = 0.6; x <= 5.35; x += 0.05) {
     EXPECT_FALSE(f.world.collides(WorldPose(x, 0.0, 0.0), kFootprint)) << x;
-    EXPECT_FALSE(f.world.collides(WorldPose(x, 1.3, kPi), kFootprint)) << x;
+    EXPECT_FALSE(f.world.collides(WorldPose(x, 1.4, kPi), kFootprint)) << x;
   }
 }
 

@@ -7,11 +7,16 @@
 //   TF of a mount or the FT sensor missing       kBrake    braking profile (core/braking.h)
 //   a stamp from the future                      kBrake
 //   wrench stale or never received               kBrake    the user's intention is unknown
-//   both LiDARs stale                            kBrake    the surroundings are unknown
-//   one LiDAR stale                              kDegrade  CB-MPC runs on the other LiDAR's points;
+//   wrench implausible (beyond max force/torque) kBrake    a fall onto the support or a sensor
+//                                                          fault: not an intention to follow
+//   both LiDARs lost (stale or blind)            kBrake    the surroundings are unknown
+//   one LiDAR lost (stale or blind)              kDegrade  CB-MPC runs on the other LiDAR's points;
 //                                                          motion toward the lost LiDAR's corner
 //                                                          and turning are braked (LostLidarGuard)
 //   everything fresh                             kNormal
+// A LiDAR is blind when its last scan has fewer than min_valid_beam_fraction valid (non-NaN)
+// beams, or was rejected as malformed: a fresh scan that sees nothing is no evidence of free
+// space.
 // The controller's own fallback (solver failure, invalid numbers) brakes as well; the node
 // reports it next to this decision.
 #pragma once
@@ -34,6 +39,15 @@ struct WatchdogSettings {
   double wrench_timeout_s = 0.2;
   /// A stamp more than this ahead of the node's clock is from the future [s].
   double future_tolerance_s = 0.05;
+  /// A scan with fewer valid (non-NaN) beams than this fraction is blind [-]. Not in the paper.
+  /// With half the beams of a 0.25 deg scan left, a surface is still sampled every 0.5 deg
+  /// (4 cm at 5 m), far finer than the 0.10 m thinning.
+  double min_valid_beam_fraction = 0.5;
+  /// A planar force or a torque beyond these is implausible [N, N m]. Not in the paper: a
+  /// person leaning on the trunk support to walk pushes tens of newtons (the simulated user
+  /// at most 60 N); a few hundred is a fall onto the support or a fault.
+  double max_plausible_force = 200.0;
+  double max_plausible_torque = 40.0;
 
   std::vector<SettingsViolation> validate() const;
 };
@@ -47,7 +61,13 @@ struct InputHealth {
   bool armed = false;
   std::string not_armed_reason;
   std::array<double, kLidarCount> scan_age_s{};
+  /// Fraction of valid (non-NaN) beams in the last scan of each LiDAR; 0 for a scan the
+  /// fusion rejected as malformed [-].
+  std::array<double, kLidarCount> scan_valid_fraction{{1.0, 1.0}};
   double wrench_age_s = 0.0;
+  /// Planar force norm and |torque| of the last wrench, base frame [N, N m].
+  double wrench_force_n = 0.0;
+  double wrench_torque_nm = 0.0;
   bool tf_available = false;
   /// Header stamp minus the node's ROS time, largest over the inputs in use [s].
   double max_stamp_lead_s = 0.0;

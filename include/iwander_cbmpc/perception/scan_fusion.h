@@ -170,6 +170,9 @@ class ScanFusion {
   /// drops self hits. A rejected scan adds no point. Never throws (beyond bad_alloc).
   ScanError addScan(const LaserScan& scan, const MountPose& mount);
 
+  /// What addScan() would say about the scan and the mount, without adding anything.
+  ScanError check(const LaserScan& scan, const MountPose& mount) const;
+
   /// Forgets the points of this period (not the counters).
   void clear();
 
@@ -199,7 +202,6 @@ class ScanFusion {
     std::vector<Eigen::Vector2d> cos_sin;
   };
 
-  ScanError check(const LaserScan& scan, const MountPose& mount) const;
   const std::vector<Eigen::Vector2d>& beamDirections(const LaserScan& scan);
   bool isSelfHit(const Eigen::Vector3d& p) const;
   /// sign(c) c^2 for the clearance c of FootprintCbf::clearance: the same order, and no hypot

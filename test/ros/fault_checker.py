@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""Checks the walker's answer to one injected fault (issue 6), through the whole ROS stack.
+
+The simulator (cbmpc_simulator_node, ~fault...) injects the fault into what the drivers would
+publish and says on sim/fault_active when it starts and ends. This node records every cmd_vel
+and every /diagnostics status of the controller, then checks, from the test file's <param>s:
+
+  expect_action      the safety action /diagnostics must report during the fault
+                     ("degrade", "brake", "normal" for a fault that must not matter, or
+                     "brake_or_normal" for a 50 ms spike the 10 Hz loop may not sample)
+  max_time_to_act    [s] from the fault's start to the first command that slows down
+                     (not checked for "normal")
+  braking            bool: the walker must come to rest during the fault, decelerating and
+                     jerking within the braking limits below
+  decel_limit, jerk_limit   [m/s^2, m/s^3] planar limits of the braking profile (core/braking.h)
+  min_speed_before   [m/s] the walker was moving when the fault began
+  max_speed_rise     [m/s] for "normal" and spikes: no command during the fault and 1 s after
+                     may be faster than the last one before it by more than this
+  resume_within      [s] after the fault ends a command faster than resume_speed must come
+  resume_speed       [m/s]
+  wall_limit         [s] wall clock to wait for the fault to end plus the resume window
+
+Figures (time to act, peak deceleration and jerk) are logged for the README's fault table.
+"""
+import math
+import sys
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Bool
+
+PERIOD = 0.1  # the controller's period T [s]
+
+
+def planar(c):
+    return math.hypot(c[1], c[2])
+
+
+class FaultChecker(unittest.TestCase):
+    """Events are kept in arrival order on a monotonic simulated time: each event advances it
+    by the simulated time since the previous event, never backwards, so a clock that jumps
+    back (one of the faults) neither reorders nor shortens the windows."""
+
+    def setUp(self):
+        self.lock = threading.Lock()
+        self.last_sim = None
+        self.mono = 0.0
+        self.commands = []  # (monotonic sim time, vx, vy, wz)
+        self.actions = []   # (monotonic sim time, action, reason)
+        self.fault = []     # (monotonic sim time, active)
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=100)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=100)
+        rospy.Subscriber("sim/fault_active", Bool, self.on_fault, queue_size=10)
+
+    def now(self):
+        """Monotonic simulated time [s]; call with the lock held."""
+        t = rospy.get_time()
+        if self.last_sim is not None:
+            self.mono += max(0.0, t - self.last_sim)
+        self.last_sim = t
+        return self.mono
+
+    def on_cmd(self, m):
+        with self.lock:
+            self.commands.append((self.now(), m.linear.x, m.linear.y, m.angular.z))
+
+    def on_diagnostics(self, msg):
+        for status in msg.status:
+            if "controller" in status.name:
+                values = {kv.key: kv.value for kv in status.values}
+                with self.lock:
+                    self.actions.append((self.now(),
+                                         values.get("worst action since last report", ""),
+                                         values.get("worst action reason", status.message)))
+
+    def on_fault(self, m):
+        with self.lock:
+            self.fault.append((self.now(), m.data))
+
+    def test_fault(self):
+        expect = rospy.get_param("~expect_action")
+        resume_within = rospy.get_param("~resume_within", 3.0)
+        deadline = time.monotonic() + rospy.get_param("~wall_limit", 90.0)
+
+        def window():
+            with self.lock:
+                starts = [t for t, a in self.fault if a]
+                if not starts:
+                    return None
+                ends = [t for t, a in self.fault if not a and t >= starts[0]]
+                return (starts[0], ends[0]) if ends else None
+
+        while not rospy.is_shutdown() and time.monotonic() < deadline and window() is None:
+            time.sleep(0.05)
+        self.assertIsNotNone(window(), "the fault never started and ended: %s" % self.fault)
+        t_start, t_end = window()
+        # Wait for the resume window (simulated time) to pass.
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            with self.lock:
+                if self.commands and self.commands[-1][0] >= t_end + resume_within + 0.5:
+                    break
+            time.sleep(0.05)
+        with self.lock:
+            commands = list(self.commands)
+            actions = list(self.actions)
+        for c in commands:
+            self.assertTrue(all(math.isfinite(v) for v in c[1:]), "non-finite command %s" % (c,))
+
+        before = [c for c in commands if c[0] <= t_start]
+        during = [c for c in commands if t_start < c[0] <= t_end]
+        after = [c for c in commands if c[0] > t_end]
+        self.assertTrue(before and during and after, "commands missing around the fault")
+        speed_before = planar(before[-1])
+        self.assertGreater(speed_before, rospy.get_param("~min_speed_before", 0.1),
+                           "the walker was not moving when the fault began")
+
+        # /diagnostics reports once a second the worst action since its last report: the
+        # first report after the fault's end still covers its last part.
+        reported = [a for t, a, _ in actions if t_start < t <= t_end + 1.1]
+        reasons = sorted({r for t, a, r in actions if t_start < t <= t_end + 1.1 and a != "normal"})
+        rospy.loginfo("fault %s: actions reported during it %s; reasons %s",
+                      rospy.get_param("~name", "?"), sorted(set(reported)), reasons)
+        self.assertTrue(reported, "no /diagnostics report during the fault")
+        if expect == "normal":
+            self.assertTrue(all(a == "normal" for a in reported), "reported %s" % reported)
+        elif expect == "brake_or_normal":
+            self.assertTrue(all(a in ("normal", "brake") for a in reported), "reported %s" % reported)
+        else:
+            self.assertIn(expect, reported, "/diagnostics never reported %s" % expect)
+
+        max_rise = rospy.get_param("~max_speed_rise", -1.0)
+        if max_rise >= 0.0:
+            window = [c for c in commands if t_start < c[0] <= t_end + 1.0]
+            peak = max(planar(c) for c in window)
+            rospy.loginfo("fault: speed before %.3f m/s, peak in and after the fault %.3f m/s",
+                          speed_before, peak)
+            self.assertLessEqual(peak, speed_before + max_rise,
+                                 "the fault sped the walker up: %.3f -> %.3f" % (speed_before, peak))
+
+        if expect in ("degrade", "brake"):
+            slowed = [c for c in during if planar(c) < speed_before - 1e-3]
+            self.assertTrue(slowed, "no command slowed down during the fault")
+            time_to_act = slowed[0][0] - t_start
+            rospy.loginfo("fault: time to act %.3f s (limit %.3f s)", time_to_act,
+                          rospy.get_param("~max_time_to_act"))
+            self.assertLessEqual(time_to_act, rospy.get_param("~max_time_to_act"))
+
+        if rospy.get_param("~braking", False):
+            # From the first slowing command on, one command per period: the planar command
+            # must fall to rest within the braking limits (a small tolerance for the float
+            # round trip of the message).
+            # Per channel, like the profile. Its first step may cut a positive acceleration at
+            # once (core/braking.h: braking never adds speed), so the jerk limit is checked
+            # from the step after the first braking one.
+            series = [before[-1]] + [c for c in during if c[0] >= slowed[0][0]]
+            rest = next((k for k, c in enumerate(series) if planar(c) < 1e-6 and
+                         abs(c[3]) < 1e-6), None)
+            self.assertIsNotNone(rest, "did not come to rest during the fault")
+            series = series[:rest + 1]
+            rospy.loginfo("fault: braking series %s",
+                          [tuple(round(v, 4) for v in c[1:]) for c in series])
+            decel = max([abs(series[k][d] - series[k - 1][d]) / PERIOD
+                         for k in range(1, len(series)) for d in (1, 2)] + [0.0])
+            jerk = max([abs(series[k][d] - 2 * series[k - 1][d] + series[k - 2][d]) / PERIOD ** 2
+                        for k in range(3, len(series)) for d in (1, 2)] + [0.0])
+            rospy.loginfo("fault: braking peak deceleration %.3f m/s^2, jerk %.3f m/s^3",
+                          decel, jerk)
+            self.assertLessEqual(decel, rospy.get_param("~decel_limit") * 1.02 + 1e-3)
+            self.assertLessEqual(jerk, rospy.get_param("~jerk_limit") * 1.02 + 1e-2)
+            rospy.loginfo("fault: at rest %.3f s after the fault began", series[-1][0] - t_start)
+
+        resume_speed = rospy.get_param("~resume_speed", 0.1)
+        resumed = [c for c in after if c[0] <= t_end + resume_within and planar(c) > resume_speed]
+        self.assertTrue(resumed, "no motion within %.1f s after the fault ended" % resume_within)
+        rospy.loginfo("fault: motion resumed %.3f s after the fault ended",
+                      resumed[0][0] - t_end)
+
+
+if __name__ == "__main__":
+    rospy.init_node("fault_checker")
+    rostest.rosrun("iwander_cbmpc", "fault_checker", FaultChecker, sys.argv)
