@@ -66,7 +66,7 @@ target_sources(iwander_cbmpc_sim PRIVATE src/sim/walker_simulation.cpp src/sim/w
 # library goes in as its plain flags (empty with glibc >= 2.34), not as Threads::Threads: the
 # exported sim target then needs no find_dependency(Threads) in the package config.
 find_package(Threads REQUIRED)
-target_sources(iwander_cbmpc_sim PRIVATE src/sim/protocol.cpp)
+target_sources(iwander_cbmpc_sim PRIVATE src/sim/protocol.cpp src/sim/campaign.cpp)
 target_link_libraries(iwander_cbmpc_sim PUBLIC ${CMAKE_THREAD_LIBS_INIT})
 target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_perception PRIVATE yaml-cpp)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)
@@ -147,6 +147,10 @@ target_compile_definitions(cbmpc_protocol PRIVATE
   IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
 iwander_warnings(cbmpc_protocol)
 
+add_executable(cbmpc_campaign tools/cbmpc_campaign.cpp)
+target_link_libraries(cbmpc_campaign PRIVATE iwander_cbmpc_sim)
+iwander_warnings(cbmpc_campaign)
+
 add_executable(cbmpc_bench_scaling bench/bench_scaling.cpp)
 target_link_libraries(cbmpc_bench_scaling PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_scaling)
@@ -168,7 +172,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iw
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol
+install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol cbmpc_campaign
   cbmpc_bench_closed_loop cbmpc_bench_scaling
   cbmpc_bench_scan_fusion
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch

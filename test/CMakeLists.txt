@@ -29,6 +29,14 @@ foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_
 endforeach()
 # The simulated protocol of the paper's experiments (issue 5).
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)
+# The randomised safety campaign (issue 6): its worlds, and a 50-episode run whose exit status
+# says whether the CB-MPC collided or penetrated anywhere (2 s budget: outcomes, not timing;
+# what the 50 ms budget does under load is in the README).
+iwander_gtest(sim test_campaign iwander_cbmpc_sim)
+add_test(NAME test_campaign_50
+  COMMAND $<TARGET_FILE:cbmpc_campaign> --episodes 50 --jobs 2 --seed 1 --max-solve-time 2
+          --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
+set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 600)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
 iwander_gtest(perception test_scan_fusion iwander_cbmpc_perception)

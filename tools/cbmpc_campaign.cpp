@@ -1,0 +1,167 @@
+// cbmpc_campaign: the randomised safety campaign of issue 6 (sim/campaign.h), headless.
+//
+//   cbmpc_campaign [--episodes N (1000)] [--seed S (1)] [--jobs J (all cores)]
+//                  [--timeout S (90)] [--max-solve-time S (0.05)] [--out DIR]
+//
+// Runs N seeded episodes (random world and user) with the CB-MPC and the admittance baseline,
+// prints progress and a report (collisions, penetration, clearance distribution, slack, goal
+// reached rate and time, why unreached episodes did not arrive), and writes DIR/episodes.csv.
+// Exit status 1 if the CB-MPC collided or penetrated in any episode, 2 on a usage error.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "iwander_cbmpc/sim/campaign.h"
+
+namespace {
+
+using namespace iwander_cbmpc::sim;
+
+int usage(const std::string& why) {
+  std::fprintf(stderr,
+               "cbmpc_campaign: %s\nusage: cbmpc_campaign [--episodes N] [--seed S] [--jobs J] "
+               "[--timeout S] [--max-solve-time S] [--out DIR]\n",
+               why.c_str());
+  return 2;
+}
+
+struct Tally {
+  int episodes = 0, reached = 0, collisions = 0, collided = 0, penetrated = 0, with_slack = 0;
+  int blocked = 0, unexplained = 0, errors = 0, fallbacks = 0;
+  double max_slack = 0.0, reached_time = 0.0;
+  std::vector<double> clearance;
+  void add(const TrialSummary& s, const std::string& unreached) {
+    ++episodes;
+    if (!s.error.empty()) {
+      ++errors;
+      return;
+    }
+    reached += s.reached_goal ? 1 : 0;
+    if (s.reached_goal) reached_time += s.time_s;
+    collisions += s.collisions;
+    collided += s.collisions > 0 ? 1 : 0;
+    penetrated += s.min_clearance_m < 0.0 ? 1 : 0;
+    with_slack += s.max_slack > 0.0 ? 1 : 0;
+    max_slack = std::max(max_slack, s.max_slack);
+    fallbacks += s.fallbacks;
+    if (std::isfinite(s.min_clearance_m)) clearance.push_back(s.min_clearance_m);
+    blocked += unreached == "blocked" ? 1 : 0;
+    unexplained += unreached == "not explained" ? 1 : 0;
+  }
+};
+
+void printTally(const char* name, const Tally& t) {
+  std::printf(
+      "%-11s reached %d/%d (%.1f %%, mean %.1f s) | collisions %d in %d episodes | penetration "
+      "%d | min clearance p0 %.3f p5 %.3f p50 %.3f m | slack in %d episodes, max %.3g | "
+      "fallbacks %d | unreached: blocked %d, not explained %d | errors %d\n",
+      name, t.reached, t.episodes, t.episodes ? 100.0 * t.reached / t.episodes : 0.0,
+      t.reached ? t.reached_time / t.reached : 0.0, t.collisions, t.collided, t.penetrated,
+      percentile(t.clearance, 0.0), percentile(t.clearance, 0.05), percentile(t.clearance, 0.5),
+      t.with_slack, t.max_slack, t.fallbacks, t.blocked, t.unexplained, t.errors);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CampaignSettings settings;
+  settings.episodes = 1000;
+  settings.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string out_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) return usage("missing value after " + arg);
+    const char* v = argv[++i];
+    if (arg == "--episodes") {
+      settings.episodes = std::atoi(v);
+    } else if (arg == "--seed") {
+      settings.seed = std::strtoull(v, nullptr, 10);
+    } else if (arg == "--jobs") {
+      settings.jobs = std::atoi(v);
+    } else if (arg == "--timeout") {
+      settings.timeout_s = std::strtod(v, nullptr);
+    } else if (arg == "--max-solve-time") {
+      settings.max_solve_time_s = std::strtod(v, nullptr);
+    } else if (arg == "--out") {
+      out_dir = v;
+    } else {
+      return usage("unknown argument " + arg);
+    }
+  }
+  if (settings.episodes < 1 || !(settings.timeout_s > 0.0) || !(settings.max_solve_time_s > 0.0)) {
+    return usage("--episodes, --timeout and --max-solve-time must be positive");
+  }
+  const auto started = std::chrono::steady_clock::now();
+  std::printf("campaign: %d episodes x 2 controllers, seed %llu, %d jobs, timeout %.0f s\n",
+              settings.episodes, static_cast<unsigned long long>(settings.seed), settings.jobs,
+              settings.timeout_s);
+  std::fflush(stdout);
+  const std::size_t every = std::max<std::size_t>(1, 2 * settings.episodes / 20);
+  const std::vector<EpisodeOutcome> outcomes =
+      runCampaign(settings, [&](std::size_t done, std::size_t total, const TrialSummary& s) {
+        if (done % every == 0 || done == total || s.collisions > 0) {
+          const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                            started).count();
+          std::printf("[%zu/%zu] %.0f s  %s %s%s\n", done, total, wall, s.id.c_str(),
+                      s.reached_goal ? "reached" : "not reached",
+                      s.collisions > 0 ? (" COLLISION x" + std::to_string(s.collisions)).c_str()
+                                       : "");
+          std::fflush(stdout);
+        }
+      });
+
+  Tally cbmpc, admittance;
+  std::map<std::string, std::pair<Tally, Tally>> by_kind;
+  for (const EpisodeOutcome& o : outcomes) {
+    cbmpc.add(o.cbmpc, o.cbmpc_unreached);
+    admittance.add(o.admittance, o.admittance_unreached);
+    by_kind[toString(o.episode.kind)].first.add(o.cbmpc, o.cbmpc_unreached);
+    by_kind[toString(o.episode.kind)].second.add(o.admittance, o.admittance_unreached);
+  }
+  std::printf("\n== all %d episodes ==\n", settings.episodes);
+  printTally("cbmpc", cbmpc);
+  printTally("admittance", admittance);
+  for (const auto& [kind, pair] : by_kind) {
+    std::printf("== %s (%d) ==\n", kind.c_str(), pair.first.episodes);
+    printTally("cbmpc", pair.first);
+    printTally("admittance", pair.second);
+  }
+  for (const EpisodeOutcome& o : outcomes) {
+    if (o.cbmpc_unreached == "not explained" || o.cbmpc.collisions > 0) {
+      std::printf("look at: %s (%s), cbmpc %s, %d collisions, %.2f m from B, last fallback: %s\n",
+                  o.episode.world.name.c_str(), toString(o.episode.kind),
+                  o.cbmpc.reached_goal ? "reached" : "not reached", o.cbmpc.collisions,
+                  o.cbmpc.final_distance_m, o.cbmpc.last_fallback.c_str());
+    }
+  }
+  std::printf("wall time %.0f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+
+  if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    std::ofstream csv(out_dir + "/episodes.csv");
+    csv << "episode,kind,user,controller,reached,time_s,collisions,min_clearance_m,max_slack,"
+           "fallbacks,final_distance_m,unreached,error\n";
+    for (const EpisodeOutcome& o : outcomes) {
+      for (const auto* s : {&o.cbmpc, &o.admittance}) {
+        const std::string& why = s == &o.cbmpc ? o.cbmpc_unreached : o.admittance_unreached;
+        csv << o.episode.index << ',' << toString(o.episode.kind) << ','
+            << toString(o.episode.behaviour) << ',' << toString(s->controller) << ','
+            << (s->reached_goal ? 1 : 0) << ',' << s->time_s << ',' << s->collisions << ','
+            << s->min_clearance_m << ',' << s->max_slack << ',' << s->fallbacks << ','
+            << s->final_distance_m << ',' << why << ',' << '"' << s->error << '"' << '\n';
+      }
+    }
+  }
+  const bool safe = cbmpc.collisions == 0 && cbmpc.penetrated == 0 && cbmpc.errors == 0;
+  std::printf("%s\n", safe ? "CB-MPC: no collision, no penetration"
+                           : "CB-MPC: COLLISION, PENETRATION OR ERROR (see above)");
+  return safe ? 0 : 1;
+}
