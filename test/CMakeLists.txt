@@ -116,8 +116,13 @@ if(IWANDER_BUILD_ROS)
   set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
     rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc PROPERTIES
     RESOURCE_LOCK simulator_stack TIMEOUT 180)
-  # Fault injection through the whole stack (issue 6): lighter (2x, about 10 s each), run two
-  # at a time beside the other tests.
+  # Fault injection through the whole stack (issue 6): at real time (1x), one at a time with the
+  # other whole-stack runs, so that a loaded machine cannot delay the scans past the 0.1 s
+  # staleness limit the faults are measured against.
+  set_tests_properties(rostest_fault_lidar_silent rostest_fault_lidars_silent
+    rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
+    rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
+    rostest_fault_clock_jump PROPERTIES RESOURCE_LOCK simulator_stack)
 endif()
 
 if(IWANDER_BUILD_ROS)

@@ -114,7 +114,10 @@ class FaultChecker(unittest.TestCase):
         before = [c for c in commands if c[0] <= t_start]
         during = [c for c in commands if t_start < c[0] <= t_end]
         after = [c for c in commands if c[0] > t_end]
-        self.assertTrue(before and during and after, "commands missing around the fault")
+        # A fault shorter than a period (the 50 ms spike) may see no command during it.
+        self.assertTrue(before and after, "commands missing around the fault")
+        if expect in ("degrade", "brake"):
+            self.assertTrue(during, "no command during the fault")
         speed_before = planar(before[-1])
         self.assertGreater(speed_before, rospy.get_param("~min_speed_before", 0.1),
                            "the walker was not moving when the fault began")
