@@ -85,12 +85,18 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("cbmpc/markers", 1);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("cbmpc/fused_cloud", 1);
   slack_pub_ = nh_.advertise<std_msgs::Float64>("cbmpc/max_slack", 1);
+  // TCP_NODELAY: with Nagle's algorithm the tail of a 9 kB scan can wait for a delayed ACK
+  // (tens of ms); a control loop wants its inputs as soon as they are sent (seen in the
+  // simulator's lockstep, where scans arrived 150-400 ms behind the clock on an idle machine).
+  const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();
   scan_subs_[0] = nh_.subscribe<sensor_msgs::LaserScan>(
-      "scan_front_right", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, m); });
+      "scan_front_right", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, m); },
+      ros::VoidConstPtr(), no_delay);
   scan_subs_[1] = nh_.subscribe<sensor_msgs::LaserScan>(
-      "scan_rear_left", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(1, m); });
-  wrench_sub_ = nh_.subscribe("wrench", 1, &ControllerNode::onWrench, this);
-  odom_sub_ = nh_.subscribe("odom", 1, &ControllerNode::onOdometry, this);
+      "scan_rear_left", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(1, m); },
+      ros::VoidConstPtr(), no_delay);
+  wrench_sub_ = nh_.subscribe("wrench", 1, &ControllerNode::onWrench, this, no_delay);
+  odom_sub_ = nh_.subscribe("odom", 1, &ControllerNode::onOdometry, this, no_delay);
 
   diagnostics_.setHardwareID("iwander_cbmpc");
   diagnostics_.add("controller", this, &ControllerNode::produceDiagnostics);

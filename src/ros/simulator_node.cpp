@@ -227,7 +227,8 @@ class SimulatorNode {
     markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("sim/world_markers", 1, true);
     fault_pub_ = nh_.advertise<std_msgs::Bool>("sim/fault_active", 1, true);
     publishFaultActive(false);
-    cmd_sub_ = nh_.subscribe("cmd_vel", 1, &SimulatorNode::onCommand, this);
+    cmd_sub_ = nh_.subscribe("cmd_vel", 1, &SimulatorNode::onCommand, this,
+                             ros::TransportHints().tcpNoDelay());
     slack_sub_ = nh_.subscribe("cbmpc/max_slack", 10, &SimulatorNode::onSlack, this);
     publishCollisionCount();
     ROS_INFO_STREAM("simulator: world '" << world_.name << "', " << sim::toString(params_.behaviour)
