@@ -15,7 +15,9 @@ and every /diagnostics status of the controller, then checks, from the test file
   decel_limit, jerk_limit   [m/s^2, m/s^3] planar limits of the braking profile (core/braking.h)
   min_speed_before   [m/s] the walker was moving when the fault began
   max_speed_rise     [m/s] for "normal" and spikes: no command during the fault and 1 s after
-                     may be faster than the last one before it by more than this
+                     may be faster than the last one before it by more than this (0.15: the
+                     walker may still be accelerating toward its cruise speed when the fault
+                     starts; an unguarded 10x spike added 0.32 m/s)
   resume_within      [s] after the fault ends a command faster than resume_speed must come
   resume_speed       [m/s]
   wall_limit         [s] wall clock to wait for the fault to end plus the resume window
