@@ -6,12 +6,26 @@
 namespace iwander_cbmpc {
 namespace {
 
+// Terms up to which releaseLoss() sums one by one (the sane settings: |a| / da is a handful).
+constexpr double kMaxSummedTerms = 10000.0;
+
 // Speed still lost if the (negative) acceleration `a` is ramped back to 0 at `da` per step:
-// T sum_{i>=1} (|a| - i da)^+.
+// T sum_{i>=1} (|a| - i da)^+. Term by term while there are few terms; in closed form
+// (m terms: T m (|a| - da (m + 1) / 2)) when the jerk is tiny against the acceleration, where
+// the loop ran |a| / da times, and forever once da fell below the rounding step of |a| or to
+// 0 (seen while writing the C-API fuzz harness of issue 6: braking_jerk = 1e-20 is valid).
 double releaseLoss(double a, double da, double step_s) {
-  double loss = 0.0;
-  for (double r = -a - da; r > 0.0; r -= da) loss += r * step_s;
-  return loss;
+  const double magnitude = -a;
+  if (!(magnitude > da)) return 0.0;  // no term is positive (also: NaN)
+  if (!(da > 0.0)) return HUGE_VAL;   // never released
+  const double terms = std::ceil(magnitude / da) - 1.0;  // i >= 1 with |a| - i da > 0
+  if (terms <= kMaxSummedTerms) {
+    double loss = 0.0;
+    for (double r = magnitude - da; r > 0.0; r -= da) loss += r * step_s;
+    return loss;
+  }
+  const double loss = step_s * terms * (magnitude - da * (terms + 1.0) / 2.0);
+  return std::isfinite(loss) ? std::max(loss, 0.0) : HUGE_VAL;
 }
 
 // One channel, in the direction of motion: speed > 0, a <= 0 the current acceleration.

@@ -311,3 +311,27 @@ TEST(Braking, InfiniteLastCommandGivesZero) {
                                                 Input::Zero(), kStep),
                   Input::Zero(), 0.0);
 }
+
+// Seen while writing the C-API fuzz harness (issue 6): with a tiny but valid jerk limit the
+// release-loss sum ran |a| / (jerk T) terms, and forever once jerk T fell below the rounding
+// step of |a| (braking_jerk = 1e-20 while the walker already slowed down at the deceleration
+// limit). Each call must return, and its command must still brake: no reversal, no
+// growth, |a| within the deceleration limit. (The jerk limit itself cannot hold here: a walker
+// braking at 1 m/s^2 cannot ease off at 1e-20 m/s^3 before it stops.)
+TEST(Braking, TinyJerkLimitReturnsAtOnceAndStillBrakes) {
+  const Input previous(0.2, -0.2, 0.3);
+  const Input previous2(0.5, -0.5, 0.6);  // slowing down hard already
+  for (const double jerk : {1e-6, 1e-9, 1e-20, 5e-324}) {
+    BrakingSettings b;
+    b.jerk = Input::Constant(jerk);
+    // Returning at all is the first check (the bug hung here; CTest's timeout catches that).
+    const Input next = iwander_cbmpc::brakingCommand(b, previous, previous2, kStep);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_TRUE(std::isfinite(next[d])) << "jerk " << jerk << " channel " << d;
+      EXPECT_GE(next[d] * previous[d], 0.0) << "jerk " << jerk << " channel " << d;
+      EXPECT_LE(std::abs(next[d]), std::abs(previous[d])) << "jerk " << jerk << " channel " << d;
+      EXPECT_LE(std::abs(next[d] - previous[d]) / kStep, b.deceleration[d] + kSlack)
+          << "jerk " << jerk << " channel " << d;
+    }
+  }
+}
