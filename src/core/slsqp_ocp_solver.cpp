@@ -19,8 +19,15 @@
 //    at the solution certifies that s = 0 is optimal for the penalised problem (the summed
 //    multipliers of each step below rho_1); otherwise the slack formulation is solved.
 // 6. With frozen faces a row is affine in the obstacle point, so among points sharing a face at
-//    a step only the vertices of their convex hull can bind; only those enter SLSQP.
-// The exact check of step 2 is the guarantee; steps 3 to 6 only decide what SLSQP sees.
+//    a step only the vertices of their convex hull can bind, and of those only the ones that are
+//    extreme for headings near the iterate's; only those enter SLSQP.
+// 7. Face prediction. Most extra working-set rounds came from a binding row whose argmax face
+//    changed between the warm start and the solution: each such change cost a full SLSQP run
+//    that restarts its BFGS. Before the first run, one or two QP steps in the preconditioned
+//    variables (where the cost Hessian is close to the identity) predict the solution; the
+//    faces read there, and the rows violated there, start the working set, and SLSQP starts
+//    from the prediction.
+// The exact check of step 2 is the guarantee; steps 3 to 7 only decide what SLSQP sees.
 #include <nlopt.h>
 
 #include <Eigen/Cholesky>
@@ -55,6 +62,15 @@ struct CbfRow {
   int point;
   int face;
 };
+
+// The face predictor: at most this many QP steps, fewer when a step changes no face.
+constexpr int kPredictionSteps = 2;
+// Dual coordinate-ascent sweeps per predictor QP; the QP only steers, it need not be exact.
+constexpr int kPredictionSweeps = 50;
+// Half-width [rad] of the heading window in which a hull vertex must be extreme to enter SLSQP.
+// Rows are built at the predicted plan, which is close to the solution; a vertex that becomes
+// binding outside the window is found by the exact check and then always enters (forced_).
+constexpr double kVertexHeadingWindow = 0.05;
 
 struct BoundRow {
   int k;
@@ -109,6 +125,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     cell_value_.assign(cells, 0.0);
     cell_face_.assign(cells, 0);
     point_violated_.assign(max_points_, 0);
+    forced_.assign(cells, 0);
     stale_cells_.reserve(cells);
     inputs_.resize(n_);
     anchor_.resize(n_);
@@ -131,6 +148,9 @@ class SlsqpOcpSolver final : public OcpSolver {
     step_sum_.assign(n_, 0.0);
     bounds_scratch_.assign(4 * n_, -HUGE_VAL);
     certificate_rows_.resize(3 * n_, static_cast<Eigen::Index>(max_rows));
+    multipliers_.resize(static_cast<Eigen::Index>(max_rows));
+    row_norms_.resize(static_cast<Eigen::Index>(max_rows));
+    predicted_step_.resize(3 * n_);
     cbf_rows_.reserve(cells * kFaceCount);
     bound_rows_.reserve(6 * static_cast<std::size_t>(n_));
     group_.reserve(max_points_);
@@ -185,6 +205,9 @@ class SlsqpOcpSolver final : public OcpSolver {
       model_.computeRollout(anchor_, anchor_rollout_);
     }
 
+    for (int step = 0; step < kPredictionSteps; ++step) {
+      if (!predictFaces(points)) break;
+    }
     bool settled = runWorkingSetLoop(sol, /*with_slack=*/false);
     if (settled && !checkSlackCertificate(sol)) {
       // The penalised problem prefers a positive slack somewhere: solve it with the slack.
@@ -351,6 +374,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   void initialiseWorkingSet(int points) {
     std::fill(face_mask_.begin(), face_mask_.end(), 0);
     std::fill(face_history_.begin(), face_history_.end(), 0);
+    std::fill(forced_.begin(), forced_.end(), 0);
     bound_rows_.clear();
     model_.computeRollout(inputs_, rollout_);
     const FootprintCbf& cbf = model_.cbf();
@@ -394,7 +418,8 @@ class SlsqpOcpSolver final : public OcpSolver {
 
   // The SLSQP rows: per (step, face) the hull vertices of the working points with that face.
   // A point whose barrier floor differs from the others' shifts its own row, which breaks the
-  // affine argument, so it always enters.
+  // affine argument, so it always enters; so does a cell the exact check found violated after
+  // pruning had left it out.
   void buildInnerRows(int points) {
     cbf_rows_.clear();
     // Points sharing the largest floor (0, or the controller's safety margin) are pruned
@@ -407,7 +432,7 @@ class SlsqpOcpSolver final : public OcpSolver {
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
         for (int i = 0; i < points; ++i) {
           if (!(face_mask_[cell(k, i)] & bit)) continue;
-          if (data_->floorOf(i) != common_floor) {
+          if (data_->floorOf(i) != common_floor || forced_[cell(k, i)]) {
             cbf_rows_.push_back({k, i, face});
           } else {
             group_.push_back(i);
@@ -421,26 +446,18 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // Among the hull vertices of a (step, face) group, keeps those that can minimise the row for
-  // headings and yaw rates near the current iterate. The row is w^T R(theta)(p - q) + const with
+  // headings near the current iterate's. The row is w^T R(theta)(p - q) + const with
   // w = gamma n + omega J^T n, so it is smallest at the vertex extreme in direction
   // -R(theta)^T w, whose angle is theta + angle(n) + atan2(omega, gamma) + pi. A vertex is kept
-  // if that angle, over theta_k +- dtheta_k and omega_k +- domega, can fall in its normal cone.
+  // if that angle, over theta_k +- kVertexHeadingWindow, can fall in its normal cone.
   // This is a heuristic on what SLSQP sees; the exact check after the run is the guarantee.
   void keepVerticesFacingTheRobot(int k, int face) {
     constexpr double kPi = 3.14159265358979323846;
-    constexpr double kYawRateSpread = 0.5;  // [rad/s] how far omega_k may move in one run
     const double gamma = model_.settings().cbf_rate;
-    const double omega_max = model_.settings().input_limit.z();
-    const double omega = inputs_[k].z();
-    const double omega_lo = std::max(omega - kYawRateSpread, -omega_max);
-    const double omega_hi = std::min(omega + kYawRateSpread, omega_max);
-    const double theta_spread = 0.2 + k * model_.step() * kYawRateSpread;
     const Eigen::Vector2d n = faceNormal(face);
-    const double base = rollout_.states[k].z() + std::atan2(n.y(), n.x()) + kPi;
-    const double lo = base - theta_spread + std::atan2(omega_lo, gamma);
-    const double width = 2.0 * theta_spread + std::atan2(omega_hi, gamma) -
-                         std::atan2(omega_lo, gamma);
-    if (width >= 2.0 * kPi) return;
+    const double lo = rollout_.states[k].z() + std::atan2(n.y(), n.x()) + kPi +
+                      std::atan2(inputs_[k].z(), gamma) - kVertexHeadingWindow;
+    const double width = 2.0 * kVertexHeadingWindow;
     const auto wrap = [&](double a) {
       a = std::fmod(a, 2.0 * kPi);
       return a < 0.0 ? a + 2.0 * kPi : a;
@@ -582,7 +599,14 @@ class SlsqpOcpSolver final : public OcpSolver {
             }
             continue;
           }
-          if (mask & bit) continue;
+          if (mask & bit) {
+            if (r < -check_tol && !forced_[cell(k, i)]) {
+              // Right face, yet violated: pruning left this vertex out of SLSQP.
+              forced_[cell(k, i)] = 1;
+              changed = true;
+            }
+            continue;
+          }
           // The argmax face left the frozen one(s): re-face only if it matters.
           double frozen = std::numeric_limits<double>::infinity();
           for (int j = 0; j < kFaceCount; ++j) {
@@ -621,6 +645,87 @@ class SlsqpOcpSolver final : public OcpSolver {
     sol.status = SolveStatus::kOuterLimit;
     sol.message = "working set did not settle within max_outer_iterations";
     return false;
+  }
+
+  // One predictor step from inputs_: the QP d = argmin 1/2 |d|^2 + g^T d s.t. r + A d >= 0 over
+  // the current SLSQP rows, in the preconditioned variables (the cost Hessian is close to the
+  // identity there), solved approximately by dual coordinate ascent (Hildreth). inputs_ moves
+  // to the predicted plan, clipped into the input box. Every working cell then takes the face
+  // its point has there, and every cell violated there joins, with that face. A point inside
+  // the footprint at the prediction keeps its face: faces read through a wall are wrong.
+  // Returns whether any cell changed.
+  bool predictFaces(int points) {
+    const unsigned nx = static_cast<unsigned>(3 * n_);
+    buildInnerRows(points);
+    const Eigen::Index rows = static_cast<Eigen::Index>(cbf_rows_.size());
+    encode(inputs_, slack_, x_.data());
+    last_nx_ = 0;
+    objective(nx, x_.data(), x_grad_.data(), this);  // decodes x_ and fills the cost gradient
+    values_.resize(static_cast<std::size_t>(rows));
+    for (Eigen::Index c = 0; c < rows; ++c) {
+      const CbfRow& row = cbf_rows_[static_cast<std::size_t>(c)];
+      values_[static_cast<std::size_t>(c)] =
+          model_.row(rollout_, inputs_, row.k, data_->obstacles[row.point], row.face,
+                     data_->floorOf(row.point));
+      rowGradientInVariables(static_cast<unsigned>(c), nx);  // gradient of c = -r
+      for (unsigned j = 0; j < nx; ++j) certificate_rows_(j, c) = -row_gradient_y_[j];
+      row_norms_[c] = certificate_rows_.col(c).squaredNorm();
+    }
+    Eigen::VectorXd& d = predicted_step_;
+    d = -Eigen::Map<const Eigen::VectorXd>(x_grad_.data(), nx);
+    multipliers_.head(rows).setZero();
+    for (int sweep = 0; sweep < kPredictionSweeps; ++sweep) {
+      double largest = 0.0;
+      for (Eigen::Index c = 0; c < rows; ++c) {
+        if (!(row_norms_[c] > 1e-12)) continue;
+        const double residual = values_[static_cast<std::size_t>(c)] +
+                                certificate_rows_.col(c).dot(d);
+        const double updated = std::max(0.0, multipliers_[c] - residual / row_norms_[c]);
+        const double change = updated - multipliers_[c];
+        if (change != 0.0) {
+          d += change * certificate_rows_.col(c);
+          multipliers_[c] = updated;
+          largest = std::max(largest, std::abs(change) * row_norms_[c]);
+        }
+      }
+      if (largest < 1e-6) break;
+    }
+    if (!d.allFinite()) return false;  // keep the warm start
+    for (unsigned j = 0; j < nx; ++j) x_[j] += d[j];
+    last_nx_ = 0;
+    decode(nx, x_.data());
+    const Eigen::Vector3d& limit = model_.settings().input_limit;
+    for (int k = 0; k < n_; ++k) {
+      inputs_[k] = inputs_[k].cwiseMax(-limit).cwiseMin(limit);
+      addNearBounds(k);
+    }
+    model_.computeRollout(inputs_, rollout_);
+    last_nx_ = 0;
+
+    bool changed = false;
+    const FootprintCbf& cbf = model_.cbf();
+    for (int k = 0; k < n_; ++k) {
+      for (int i = 0; i < points; ++i) {
+        const Point2& p = data_->obstacles[i];
+        const Point2 body = FootprintCbf::bodyFramePoint(rollout_.states[k], p);
+        if (!(cbf.barrier(body) > 0.0)) continue;
+        const int face = cbf.activeFace(body);
+        const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
+        std::uint8_t& mask = face_mask_[cell(k, i)];
+        if (mask != 0) {
+          if (!(mask & bit)) {
+            mask = bit;
+            face_history_[cell(k, i)] |= bit;
+            changed = true;
+          }
+        } else if (model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i)) < 0.0) {
+          mask = bit;
+          face_history_[cell(k, i)] = bit;
+          changed = true;
+        }
+      }
+    }
+    return changed;
   }
 
   // Every working cell takes the face its point has at rest (x_k = 0 for all k).
@@ -766,6 +871,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<double> cell_value_;        // per (k, point): exact row at the last plan
   std::vector<std::uint8_t> cell_face_;   // per (k, point): argmax face at the last plan
   std::vector<std::uint8_t> point_violated_;
+  std::vector<std::uint8_t> forced_;  // per (k, point): enters SLSQP whatever the pruning says
   std::vector<int> stale_cells_;  // working cells whose face changed but did not matter
 
   InputSequence zero_inputs_;
@@ -775,6 +881,9 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<double> x_grad_;
   std::vector<unsigned> active_;
   std::vector<double> step_sum_;
+  Eigen::VectorXd multipliers_;    // predictor: dual variables of its QP rows
+  Eigen::VectorXd row_norms_;      // predictor: squared norms of its QP row gradients
+  Eigen::VectorXd predicted_step_; // predictor: the QP step in the SLSQP variables
 };
 
 }  // namespace

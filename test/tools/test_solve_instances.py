@@ -5,7 +5,9 @@ through the C API and let the benchmark's own scorer judge them.
 Usage: test_solve_instances.py PATH/TO/cbmpc_solve_instances PATH/TO/shared/bench
 Asserts for every level: every row present and feasible (violation <= 1e-6, success true),
 and all but at most 2 of the 40 within 1e-3 of the best known cost per level (the problem
-is non-convex; a few instances have other local optima).
+is non-convex; a few instances have other local optima). At n20 at most 4 of the 40 may need
+more than one SLSQP run: the face predictor settles the rest in one (7 of these 40 needed
+more before it, 2 with it).
 """
 import json
 import pathlib
@@ -14,6 +16,7 @@ import sys
 import tempfile
 
 LIMIT = 40
+MAX_MULTI_RUN_N20 = 4
 
 
 def main():
@@ -59,6 +62,13 @@ def main():
             if not violation <= 1e-6:
                 failures.append(f"{level}: max violation {violation}")
             json.loads(summary.read_text())  # the scorer's machine-readable summary parses
+            if level == "n20":
+                rows = json.loads(results.read_text())["results"]
+                multi = sum(1 for row in rows if row["inner_solves"] > 1)
+                print(f"n20: {multi} of {len(rows)} instances needed more than one SLSQP run")
+                if multi > MAX_MULTI_RUN_N20:
+                    failures.append(f"n20: {multi} instances needed more than one SLSQP run "
+                                    f"(at most {MAX_MULTI_RUN_N20})")
     if failures:
         print("FAILED:\n  " + "\n  ".join(failures))
         return 1
