@@ -108,8 +108,8 @@ if(IWANDER_BUILD_ROS)
   # the build tree is laid out like an install space so the tests run from it.
   set(IWANDER_NODE_DIR ${PROJECT_BINARY_DIR}/lib/iwander_cbmpc)
   add_executable(cbmpc_controller_node
-    src/ros/controller_node_main.cpp src/ros/controller_node.cpp src/ros/parameter_loader.cpp
-    src/ros/marker_builder.cpp)
+    src/ros/controller_node_main.cpp src/ros/controller_node.cpp src/ros/conversions.cpp
+    src/ros/parameter_loader.cpp src/ros/marker_builder.cpp)
   target_link_libraries(cbmpc_controller_node PRIVATE iwander_cbmpc_core iwander_cbmpc_perception
     PkgConfig::ROS)
   set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})

@@ -61,6 +61,17 @@ add_test(NAME test_capi_ctypes
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_ctypes.py
           $<TARGET_FILE:iwander_cbmpc_capi>)
 set_tests_properties(test_capi_ctypes PROPERTIES LABELS "unit;capi")
+# Sanitized builds (scripts/run_sanitized_tests.sh): Debian's unsanitized interpreter must load
+# the ASan runtime before the library, so it is preloaded; the interpreter's own allocations at
+# exit are not ours, so leak detection is off in this process only (test_capi_c and
+# test_capi_contract check the library's leaks).
+set(IWANDER_SANITIZER_PRELOAD "" CACHE FILEPATH
+  "Sanitizer runtime to preload into the Python interpreter of test_capi_ctypes (sanitized builds)")
+if(IWANDER_SANITIZER_PRELOAD)
+  set_tests_properties(test_capi_ctypes PROPERTIES ENVIRONMENT_MODIFICATION
+    "LD_PRELOAD=set:${IWANDER_SANITIZER_PRELOAD};ASAN_OPTIONS=string_append::detect_leaks=0")
+endif()
+
 # The benchmark tool end to end on the first instances of the shared set, scored by score.py.
 set(IWANDER_BENCH_DIR "${PROJECT_SOURCE_DIR}/../shared/bench" CACHE PATH
   "Folder of the omni-cbf-mpc solver benchmark (instances/, best_costs.json, score.py)")
@@ -134,4 +145,12 @@ if(IWANDER_BUILD_ROS)
   iwander_warnings(test_marker_builder)
   add_test(NAME test_marker_builder COMMAND test_marker_builder --gtest_color=no)
   set_tests_properties(test_marker_builder PROPERTIES LABELS "unit;ros")
+  # The node's message conversions (message headers only, no master).
+  add_executable(test_conversions ros/test_conversions.cpp ${PROJECT_SOURCE_DIR}/src/ros/conversions.cpp)
+  target_include_directories(test_conversions PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+  target_link_libraries(test_conversions PRIVATE iwander_cbmpc_core iwander_cbmpc_perception
+    PkgConfig::ROS GTest::gtest GTest::gtest_main)
+  iwander_warnings(test_conversions)
+  add_test(NAME test_conversions COMMAND test_conversions --gtest_color=no)
+  set_tests_properties(test_conversions PROPERTIES LABELS "unit;ros")
 endif()

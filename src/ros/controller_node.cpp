@@ -5,11 +5,11 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_msgs/Float64.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "conversions.h"
 #include "iwander_cbmpc/core/braking.h"
 #include "parameter_loader.h"
 
@@ -19,25 +19,6 @@ namespace {
 
 constexpr std::size_t kSolveTimeWindow = 600;  // one minute at 10 Hz, for p50 / p99
 constexpr double kOdometryTimeout = 0.2;        // older odometry: use the last command [s]
-
-perception::LaserScan toScan(const sensor_msgs::LaserScan& m) {
-  perception::LaserScan s;
-  s.angle_min = m.angle_min;
-  s.angle_max = m.angle_max;
-  s.angle_increment = m.angle_increment;
-  s.time_increment = m.time_increment;
-  s.scan_time = m.scan_time;
-  s.range_min = m.range_min;
-  s.range_max = m.range_max;
-  s.ranges = m.ranges;
-  s.intensities = m.intensities;
-  s.stamp_s = m.header.stamp.toSec();
-  return s;
-}
-
-Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) {
-  return Eigen::Quaterniond(q.w, q.x, q.y, q.z);
-}
 
 double percentile(std::deque<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -118,10 +99,7 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
   last_scan_[lidar] = msg;
   scan_received_[lidar] = ros::SteadyTime::now();
-  std::size_t valid = 0;
-  for (const float r : msg->ranges) valid += std::isnan(r) ? 0 : 1;
-  scan_valid_fraction_[lidar] =
-      msg->ranges.empty() ? 0.0 : static_cast<double>(valid) / static_cast<double>(msg->ranges.size());
+  scan_valid_fraction_[lidar] = validBeamFraction(*msg);
   scan_rate_[lidar].tick(*scan_received_[lidar]);
 }
 
@@ -140,13 +118,7 @@ void ControllerNode::onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
 bool ControllerNode::lookupMount(const std::string& frame, perception::MountPose& mount,
                                  std::string& why) {
   try {
-    const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
-    const Eigen::Quaterniond q = toEigen(t.transform.rotation);
-    const Eigen::Vector3d x_axis = q * Eigen::Vector3d::UnitX();
-    mount.x = t.transform.translation.x;
-    mount.y = t.transform.translation.y;
-    mount.z = t.transform.translation.z;
-    mount.yaw = std::atan2(x_axis.y(), x_axis.x());
+    mount = toMount(tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0)).transform);
     return true;
   } catch (const tf2::TransformException& e) {
     why = e.what();
@@ -154,27 +126,21 @@ bool ControllerNode::lookupMount(const std::string& frame, perception::MountPose
   }
 }
 
-// The FT sensor's wrench about the base origin in the base frame: F_b = R F, tau_b = R tau + t x F_b.
+// The FT sensor's wrench about the base origin in the base frame (conversions.h).
 bool ControllerNode::wrenchInBase(Wrench& wrench, std::string& why) {
-  const auto& w = last_wrench_->wrench;
   const std::string& frame = last_wrench_->header.frame_id;
-  Eigen::Vector3d force(w.force.x, w.force.y, w.force.z);
-  Eigen::Vector3d torque(w.torque.x, w.torque.y, w.torque.z);
-  if (!frame.empty() && frame != config_.base_frame) {
-    try {
-      const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
-      const Eigen::Quaterniond q = toEigen(t.transform.rotation);
-      const Eigen::Vector3d p(t.transform.translation.x, t.transform.translation.y,
-                              t.transform.translation.z);
-      force = q * force;
-      torque = q * torque + p.cross(force);
-    } catch (const tf2::TransformException& e) {
-      why = e.what();
-      return false;
-    }
+  if (frame.empty() || frame == config_.base_frame) {
+    wrench = ros_node::wrenchInBase(last_wrench_->wrench, nullptr);
+    return true;
   }
-  wrench = Wrench(force.x(), force.y(), torque.z());
-  return true;
+  try {
+    const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
+    wrench = ros_node::wrenchInBase(last_wrench_->wrench, &t.transform);
+    return true;
+  } catch (const tf2::TransformException& e) {
+    why = e.what();
+    return false;
+  }
 }
 
 Input ControllerNode::brake() const {

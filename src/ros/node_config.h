@@ -25,5 +25,14 @@ struct NodeConfig {
   WatchdogSettings watchdog;
 };
 
+/// The settings that follow another one (parameter_loader.cpp applies this after reading the
+/// keys; rate_hz follows ocp/step_s there, unless given): the AC baseline's admittance, the
+/// fusion's footprint and point count are the CB-MPC's.
+inline void applyDerivedSettings(NodeConfig& c) {
+  c.admittance_baseline.admittance = c.cbmpc.admittance;
+  c.fusion.footprint = c.cbmpc.footprint;
+  c.fusion.max_points = c.cbmpc.ocp.max_obstacles;
+}
+
 }  // namespace ros_node
 }  // namespace iwander_cbmpc

@@ -228,9 +228,7 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   }
   // The derived values follow their source unless given explicitly.
   if (!private_nh.hasParam("rate_hz") && c.cbmpc.ocp.step_s > 0.0) c.rate_hz = 1.0 / c.cbmpc.ocp.step_s;
-  c.admittance_baseline.admittance = c.cbmpc.admittance;
-  c.fusion.footprint = c.cbmpc.footprint;
-  c.fusion.max_points = c.cbmpc.ocp.max_obstacles;
+  applyDerivedSettings(c);
 
   if (c.controller != "cbmpc" && c.controller != "admittance") {
     result.errors.push_back("~controller: '" + c.controller + "', expected cbmpc or admittance");
