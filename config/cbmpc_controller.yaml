@@ -42,6 +42,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   max_extra_damping: 400.0      # D_max [N s/m]
 #   activation_distance: 0.8      # d_0 [m]
 #   saturation_distance: 0.1      # d_min [m]
+#   obstacle_cluster_gap: 0.2     # points closer than this are one obstacle, one dD term [m]
 # fusion:
 #   voxel_size: 0.10              # kept points at least this far apart [m]
 #   max_range: 5.0                # [m]

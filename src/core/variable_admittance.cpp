@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -71,14 +72,44 @@ Eigen::Matrix2d VariableAdmittance::extraDamping(const Input& velocity,
   const Eigen::Vector2d u_hat = planar / speed;
 
   const FootprintCbf cbf(footprint_);
-  for (const Point2& p : obstacles) {
-    if (!p.allFinite()) continue;
-    const double range = p.norm();
-    if (range < kMinPointRange) continue;
-    const Eigen::Vector2d p_hat = p / range;
+  const std::size_t n = obstacles.size();
+  // Single-linkage grouping by union-find: root_[i] is a point of i's obstacle. The AC is the
+  // baseline, not the safety path: a small vector per step is acceptable here.
+  std::vector<std::size_t> root(n);
+  for (std::size_t i = 0; i < n; ++i) root[i] = i;
+  const auto find = [&root](std::size_t i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  const double gap = settings_.obstacle_cluster_gap;
+  for (std::size_t i = 0; i < n && gap > 0.0; ++i) {
+    if (!obstacles[i].allFinite()) continue;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (obstacles[j].allFinite() && (obstacles[i] - obstacles[j]).norm() <= gap) {
+        root[find(i)] = find(j);
+      }
+    }
+  }
+  // Per obstacle, its point nearest the footprint: nearest[r] for each root r.
+  std::vector<std::size_t> nearest(n, n);
+  std::vector<double> nearest_clearance(n, std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2& p = obstacles[i];
+    if (!p.allFinite() || p.norm() < kMinPointRange) continue;
+    const std::size_t r = find(i);
+    const double d = cbf.clearance(p);
+    if (d < nearest_clearance[r]) {
+      nearest_clearance[r] = d;
+      nearest[r] = i;
+    }
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    if (nearest[r] == n) continue;
+    const Point2& p = obstacles[nearest[r]];
+    const Eigen::Vector2d p_hat = p / p.norm();
     const double g_dir = std::max(0.0, u_hat.dot(p_hat));
     const double alpha =
-        settings_.max_extra_damping * distanceWeight(settings_, cbf.clearance(p)) * g_dir;
+        settings_.max_extra_damping * distanceWeight(settings_, nearest_clearance[r]) * g_dir;
     extra += alpha * p_hat * p_hat.transpose();
   }
   return extra;

@@ -156,6 +156,8 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> double& { return c.admittance_baseline.activation_distance; }),
       doubleEntry("baseline/saturation_distance",
                   [](NodeConfig& c) -> double& { return c.admittance_baseline.saturation_distance; }),
+      doubleEntry("baseline/obstacle_cluster_gap",
+                  [](NodeConfig& c) -> double& { return c.admittance_baseline.obstacle_cluster_gap; }),
       doubleEntry("fusion/voxel_size", [](NodeConfig& c) -> double& { return c.fusion.voxel_size; }),
       doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
       // One self-hit box in the base frame (the user's legs, frame struts): [x_min, y_min,

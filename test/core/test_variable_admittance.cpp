@@ -98,6 +98,32 @@ TEST(VariableAdmittance, ContributionsOfSeveralPointsAdd) {
   expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
 }
 
+TEST(VariableAdmittance, PointsOfOneObstacleAddOneTermFromTheNearest) {
+  // (0.5, 0) and (0.6, 0.1) are 0.141 m apart, within the default 0.2 m gap: one obstacle,
+  // whose point nearest the footprint is (0.5, 0) (clearance 0.05 m against 0.15 m).
+  const PointList points{Point2(0.6, 0.1), Point2(0.5, 0.0)};
+  expectMatrixNear(makeAc().extraDamping(Input(0.5, 0.0, 0.0), points), diag(400.0, 0.0), kTol);
+
+  // With a zero gap every point is its own obstacle and the terms add. (0.6, 0.1): clearance
+  // 0.15 m, w_d = 0.65 / 0.7, p_hat = (0.6, 0.1) / 0.6083, g_dir = 0.9864, alpha = 366.38.
+  VariableAdmittanceSettings per_point;
+  per_point.obstacle_cluster_gap = 0.0;
+  const VariableAdmittance ac(per_point, {}, kLimit);
+  Eigen::Matrix2d expected;
+  expected << 756.47286204899, 59.41214367483, 59.41214367483, 9.90202394581;
+  expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
+}
+
+TEST(VariableAdmittance, ObstaclesLinkThroughChainsOfClosePoints) {
+  // 0.151 m and 0.153 m between neighbours, 0.30 m between the ends: single linkage makes one
+  // obstacle, and its nearest point is the middle one (clearance 0.05 m against 0.07, 0.08).
+  const PointList points{Point2(0.52, 0.0), Point2(0.53, 0.30), Point2(0.5, 0.15)};
+  // p_hat = (0.5, 0.15) / 0.52202, g_dir = 0.95783, alpha = 383.13.
+  Eigen::Matrix2d expected;
+  expected << 351.49588448483, 105.44876534545, 105.44876534545, 31.63462960363;
+  expectMatrixNear(makeAc().extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
+}
+
 TEST(VariableAdmittance, PointBehindAddsNothing) {
   const auto ac = makeAc();
   // Behind the back face at 0.05 m: g_dir = max(0, -1) = 0.
@@ -174,6 +200,10 @@ TEST(VariableAdmittance, InvalidSettingsThrow) {
   VariableAdmittanceSettings negative_dmax;
   negative_dmax.max_extra_damping = -1.0;
   EXPECT_NE(thrownMessage(negative_dmax).find("max_extra_damping"), std::string::npos);
+
+  VariableAdmittanceSettings negative_gap;
+  negative_gap.obstacle_cluster_gap = -0.1;
+  EXPECT_NE(thrownMessage(negative_gap).find("obstacle_cluster_gap"), std::string::npos);
 
   VariableAdmittanceSettings nan_mass;
   nan_mass.admittance.mass[1] = std::numeric_limits<double>::quiet_NaN();

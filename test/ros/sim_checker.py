@@ -4,7 +4,7 @@
 The simulator publishes one summary line, latched, on sim/trial_summary when the trial ends
 ("controller=cbmpc world=ab_front ... reached=yes time_s=17.8 collisions=0 ..."). Expectations
 come from the test file's <param>s: must_reach (bool), max_collisions (int, -1: any),
-min_clearance (m, the exact footprint-to-world distance may not go below it) and wall_limit
+min_collisions (int, default 0: the trial must have had at least that many), min_clearance (m, the exact footprint-to-world distance may not go below it) and wall_limit
 (s of wall clock to wait for the summary).
 """
 import sys
@@ -36,6 +36,8 @@ class SimChecker(unittest.TestCase):
         max_collisions = rospy.get_param("~max_collisions", 0)
         if max_collisions >= 0:
             self.assertLessEqual(int(summary["collisions"]), max_collisions, summary)
+        self.assertGreaterEqual(int(summary["collisions"]), rospy.get_param("~min_collisions", 0),
+                                summary)
         self.assertGreaterEqual(float(summary["min_clearance_m"]),
                                 rospy.get_param("~min_clearance", 0.0), summary)
         self.assertEqual(float(summary["max_slack"]) >= 0.0, True, summary)

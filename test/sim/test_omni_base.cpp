@@ -143,6 +143,36 @@ TEST(OmniBase, OneCollisionEventPerNewContact) {
   EXPECT_GT(base.collisions()[1].time_s, base.collisions()[0].time_s + 1.0);
 }
 
+TEST(OmniBase, SlidesAlongAWallItIsPushedAgainst) {
+  OmniBase base(unconstrained(), kFootprint, WorldPose(0.5, 0.0, 0.0), kStart);
+  const World w = wallAhead();
+  // Forward-left at (1, 0.5): the front face meets the wall after 0.05 s (x = 0.55); for the
+  // other 0.05 s the base keeps vy (vx would push into the wall): y = 0.05 + 0.025.
+  EXPECT_TRUE(base.step(w, Input(1.0, 0.5, 0.0), kT));
+  EXPECT_NEAR(base.pose().x(), 0.55, 1e-6);
+  EXPECT_LT(base.pose().x(), 0.55);
+  EXPECT_NEAR(base.pose().y(), 0.05, 1e-6);
+  EXPECT_EQ(base.velocity(), Input(0.0, 0.5, 0.0));
+  ASSERT_EQ(base.collisions().size(), 1u);
+  EXPECT_NEAR(base.collisions()[0].pose.y(), 0.025, 1e-6);  // where it met the wall
+  // Pressing on: 0.5 m/s along the wall each step, never through it, one contact.
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_TRUE(base.step(w, Input(1.0, 0.5, 0.0), kT));
+    EXPECT_LT(base.pose().x(), 0.55);
+    EXPECT_FALSE(w.collides(base.pose(), kFootprint));
+  }
+  EXPECT_NEAR(base.pose().y(), 0.55, 1e-6);
+  EXPECT_EQ(base.collisions().size(), 1u);
+
+  // Without sliding the same push sticks at the contact point.
+  OmniBaseSettings sticky = unconstrained();
+  sticky.slide_on_contact = false;
+  OmniBase stuck(sticky, kFootprint, WorldPose(0.5, 0.0, 0.0), kStart);
+  for (int k = 0; k < 5; ++k) stuck.step(w, Input(1.0, 0.5, 0.0), kT);
+  EXPECT_NEAR(stuck.pose().y(), 0.025, 1e-6);
+  EXPECT_EQ(stuck.velocity(), Input::Zero());
+}
+
 TEST(OmniBase, NoBisectionRejectsTheWholeMove) {
   OmniBaseSettings s = unconstrained();
   s.contact_bisection_steps = 0;

@@ -87,6 +87,10 @@ struct VariableAdmittanceSettings {
   double max_extra_damping = 400.0;  ///< D_max [N s/m]
   double activation_distance = 0.8;  ///< d_0: no extra damping beyond it [m]
   double saturation_distance = 0.1;  ///< d_min: full extra damping inside it [m]
+  /// Not in the paper, which sums dD over "each detected obstacle": points closer than this to
+  /// each other belong to one obstacle (single linkage), and each obstacle adds one term, from
+  /// its point nearest the footprint. 0 makes every point an obstacle of its own [m].
+  double obstacle_cluster_gap = 0.2;
 };
 
 /// One violated bound: the settings key (e.g. "ocp.horizon_steps") and what is wrong with it.

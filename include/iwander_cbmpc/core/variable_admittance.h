@@ -10,6 +10,13 @@
 // current planar velocity; at rest (|u| below 1e-6 m/s) g_dir = 0 and no damping is added.
 // The yaw channel keeps its nominal damping.
 //
+// Which points are "obstacles" the paper does not say; it sums over each detected obstacle and
+// speaks of the distance to the closest one. Summing over every LiDAR point instead makes dD
+// scale with how many points the thinning keeps on one box face (20 points within d_min give
+// 20 D_max = 8000 N s/m, so a 30 N push creeps at 4 mm/s and never reaches the box). Points are
+// therefore grouped into obstacles by single linkage at obstacle_cluster_gap, and each obstacle
+// adds the term of its point nearest the footprint (dp_i, d_i of that point).
+//
 // The model M vdot + D v = F is advanced over one period with implicit Euler,
 //   (M + T D) v_{k+1} = M v_k + T F,
 // because D_max = 400 with M = 20 and T = 0.1 makes explicit Euler unstable (T D / M = 2).

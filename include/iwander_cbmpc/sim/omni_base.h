@@ -8,7 +8,14 @@
 // at most max_substep_m of corner travel apart, so a thin wall cannot be jumped), and a move
 // that would make the footprint overlap or touch an obstacle is not taken past the last
 // collision-free sub-step: s is the largest collision-free fraction found by bisection
-// (contact_bisection_steps = 0 rejects the whole move), and the velocity is zeroed.
+// (contact_bisection_steps = 0 rejects the whole move).
+//
+// Sliding (slide_on_contact): a frame pushed against a box does not stick to it; it slides
+// along it. For the rest of a blocked step the base keeps the body channels that do not push
+// into the obstacle: of the moves with vx, vy or omega (or two of them) zeroed, the one that
+// stays collision-free for the rest of the step and travels furthest (planar distance plus
+// |d theta| times the corner radius) is taken, and its velocity is the base's. Without a free
+// one (or with slide_on_contact false) the base stops and its velocity is zeroed.
 //
 // Contacts: a step whose move was blocked is in contact. A contact begins (and is recorded as
 // one CollisionEvent) on the first blocked step after a free stretch; it ends only once a step
@@ -32,6 +39,7 @@ struct OmniBaseSettings {
   double max_substep_m = 0.01;          ///< largest corner travel between collision checks [m]
   int contact_bisection_steps = 20;     ///< 0: a blocked move is rejected whole
   double contact_release_distance = 0.01;  ///< clearance that ends a contact [m]
+  bool slide_on_contact = true;         ///< false: a blocked base stops dead
 };
 
 /// One new contact: when and where the base stopped, and the obstacle it met.
@@ -58,6 +66,11 @@ class OmniBase {
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
 
  private:
+  /// Largest fraction s in [0, 1] of the move from `from` under the body velocity `v` for
+  /// `duration` whose path is collision-free (sub-steps, then bisection); 0 if `from` collides.
+  double freeFraction(const World& world, const WorldPose& from, const Input& v,
+                      double duration) const;
+
   OmniBaseSettings settings_;
   FootprintSettings footprint_;
   WorldPose pose_;
