@@ -50,22 +50,40 @@ double brakeChannel(double speed, double a, double a_max, double da, double step
 
 Input brakingCommand(const BrakingSettings& braking, const Input& previous,
                      const Input& previous2, double step_s) {
-  Input next;
+  // The stop keeps the direction of the last command: u_k = s_k u_{-1}, s falling from 1 to 0.
+  // A scaled command keeps the sign of every CBF rate n^T (omega J O - v), so a command that
+  // was safe stays safe while it fades; braking each channel at its own limit instead stops the
+  // turn before the slide (or the other way round) and swings a corner into what the walker
+  // was sliding past.
+  Input v;
+  for (int d = 0; d < 3; ++d) v[d] = std::isfinite(previous[d]) ? previous[d] : 0.0;
+  // The scalar's limits are the tightest of the channels' (each channel's |a| and |jerk| are
+  // |v_d| times the scalar's); its running acceleration is that of the channel that takes
+  // longest to stop (the leader), whose profile the scaled stop therefore continues exactly.
+  double scale_decel = HUGE_VAL;
+  double scale_jerk = HUGE_VAL;
+  int leader = -1;
+  double longest = 0.0;
   for (int d = 0; d < 3; ++d) {
-    const double v = previous[d];
-    if (!std::isfinite(v) || v == 0.0) {
-      next[d] = 0.0;
-      continue;
+    const double speed = std::abs(v[d]);
+    if (speed == 0.0) continue;
+    scale_decel = std::min(scale_decel, braking.deceleration[d] / speed);
+    scale_jerk = std::min(scale_jerk, braking.jerk[d] / speed);
+    const double time_to_stop = speed / braking.deceleration[d];
+    if (leader < 0 || time_to_stop > longest) {
+      leader = d;
+      longest = time_to_stop;
     }
-    const double dir = v > 0.0 ? 1.0 : -1.0;
-    // A positive acceleration is cut at once: braking never adds speed, even if that one step
-    // exceeds the jerk limit; from then on the jerk limit holds.
-    double a = std::isfinite(previous2[d]) ? dir * (v - previous2[d]) / step_s : 0.0;
-    a = std::clamp(a, -braking.deceleration[d], 0.0);
-    next[d] = dir * brakeChannel(std::abs(v), a, braking.deceleration[d],
-                                 braking.jerk[d] * step_s, step_s);
   }
-  return next;
+  if (leader < 0) return Input::Zero();
+  const double dir = v[leader] > 0.0 ? 1.0 : -1.0;
+  // A positive acceleration is cut at once: braking never adds speed, even if that one step
+  // exceeds the jerk limit; from then on the jerk limit holds.
+  double a = std::isfinite(previous2[leader]) ? dir * (v[leader] - previous2[leader]) / step_s
+                                               : 0.0;
+  a = std::clamp(a / std::abs(v[leader]), -scale_decel, 0.0);
+  const double s = brakeChannel(1.0, a, scale_decel, scale_jerk * step_s, step_s);
+  return s * v;
 }
 
 }  // namespace iwander_cbmpc

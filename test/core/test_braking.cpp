@@ -1,12 +1,16 @@
 // The braking fallback, simulated step by step: each command is fed back as the history of the
-// next, as the controller does. The contract of braking.h, per channel:
+// next, as the controller does. The stop keeps the direction of the last command (u_k is a
+// fraction of u_{-1}); the contract of braking.h, per channel:
 //  - the velocity reaches exactly 0 in finitely many steps and stays there, never reversing;
 //  - the acceleration a_k = (u_k - u_{k-1}) / T stays within the deceleration limit;
 //  - it never adds speed: a running positive acceleration (along the motion) is cut at once,
 //    the one step where the jerk limit yields; so the magnitude never grows;
 //  - otherwise a_k changes by at most jerk * T per step: against the history's braking
 //    a_{-1}, and also where the profile ends (a jump from -1 m/s^2 to 0 is a jerk like any
-//    other, and the very lurch a jerk limit is there to prevent).
+//    other, and the very lurch a jerk limit is there to prevent). On the first step this is
+//    asked of every channel only when the history's running accelerations are in proportion
+//    to the speeds (steady motion, a stop already under way); otherwise of the leader, the
+//    channel that takes longest to stop, while the others are aligned onto its profile.
 // Default limits: deceleration (1, 1, 2), jerk (4, 4, 8), T = 0.1 s.
 #include <gtest/gtest.h>
 
@@ -59,7 +63,7 @@ static int stopStep(const std::vector<Input>& u, int d) {
 
 // Every breach of the contract on channel d, as text (empty when the profile is good).
 static std::vector<std::string> breaches(const BrakingSettings& b, const std::vector<Input>& u,
-                                         int d) {
+                                         int d, bool check_first_jerk = true) {
   std::vector<std::string> out;
   const auto report = [&](std::size_t i, const std::string& what) {
     std::ostringstream os;
@@ -81,7 +85,7 @@ static std::vector<std::string> breaches(const BrakingSettings& b, const std::ve
       report(i, "|a| = " + std::to_string(std::abs(a)) + " exceeds " + std::to_string(a_max));
     }
     const double jerk = std::abs(a - a_prev) / kStep;
-    if (jerk > j_max + kSlack) {
+    if (jerk > j_max + kSlack && (check_first_jerk || i > kFirst)) {
       report(i, "jerk " + std::to_string(jerk) + " exceeds " + std::to_string(j_max));
     }
     if (std::abs(u[i][d]) > std::abs(u[i - 1][d])) report(i, "speed grew");
@@ -118,6 +122,24 @@ static double stopTimeBound(const BrakingSettings& b, double v, double a0, int d
   const double j = b.jerk[d];
   const double a_up = std::max(a0, 0.0);
   return (std::abs(v) + a_up * a_up / (2.0 * j)) / a_max + a_up / j + a_max / j + 2.0 * kStep;
+}
+
+// Every u_k is s_k u_{-1} with 1 >= s_0 >= s_1 >= ... >= 0.
+static void expectDirectionKept(const std::vector<Input>& u) {
+  const Input& v = u[kFirst - 1];
+  const int lead = static_cast<int>(std::distance(
+      v.data(), std::max_element(v.data(), v.data() + 3,
+                                 [](double x, double y) { return std::abs(x) < std::abs(y); })));
+  double s_prev = 1.0;
+  for (std::size_t i = kFirst; i < u.size(); ++i) {
+    const double s = v[lead] != 0.0 ? u[i][lead] / v[lead] : 0.0;
+    EXPECT_GE(s, 0.0) << "step " << i - kFirst;
+    EXPECT_LE(s, s_prev + 1e-15) << "step " << i - kFirst;
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_NEAR(u[i][d], s * v[d], 1e-12) << "step " << i - kFirst << " channel " << d;
+    }
+    s_prev = s;
+  }
 }
 
 static void expectStopsInTime(const BrakingSettings& b, const Input& previous,
@@ -177,7 +199,27 @@ TEST(Braking, Rotating) {
 }
 
 TEST(Braking, AllThreeChannelsAtOnce) {
-  expectContract(BrakingSettings{}, Input(0.7, -0.4, 0.9), Input(0.68, -0.45, 0.9));
+  // Steady on every channel: the history is in proportion, the whole contract holds.
+  expectContract(BrakingSettings{}, Input(0.7, -0.4, 0.9), Input(0.7, -0.4, 0.9));
+  // y was slowing at 0.5 m/s^2, x and the turn were not: from step 1 on every channel keeps
+  // its limits, and the leader x from the start.
+  const BrakingSettings b;
+  const std::vector<Input> u = simulate(b, Input(0.7, -0.4, 0.9), Input(0.68, -0.45, 0.9));
+  for (int d = 0; d < 3; ++d) {
+    const auto found = breaches(b, u, d, /*check_first_jerk=*/d == 0);
+    EXPECT_TRUE(found.empty()) << firstFew(found);
+  }
+  expectDirectionKept(u);
+}
+
+TEST(Braking, KeepsTheDirectionOfASlideAndTurn) {
+  // The case that made the walker touch an obstacle under CPU starvation (issue 6): sliding
+  // sideways while turning. Braking per channel stopped the turn (2 rad/s^2) long before the
+  // slide (1 m/s^2); scaled, the two fade together.
+  const std::vector<Input> u =
+      simulate(BrakingSettings{}, Input(0.05, 0.3, -0.3), Input(0.05, 0.3, -0.3));
+  expectDirectionKept(u);
+  EXPECT_EQ(stopStep(u, 1), stopStep(u, 2));
 }
 
 TEST(Braking, EverySpeedUpToTheInputLimit) {
@@ -208,11 +250,55 @@ static bool recoverable(double speed, double a, double da) {
   return speed >= loss + 1e-9;
 }
 
-TEST(Braking, RandomHistoriesOnEveryChannel) {
-  // Speeds up to 1.5 (m/s or rad/s) either way and any admissible running acceleration: the
-  // discretisation of the stop must not depend on hand-picked numbers.
+TEST(Braking, RandomProportionalHistoriesOnEveryChannel) {
+  // Speeds up to 1.5 (m/s or rad/s) either way and any admissible running acceleration in
+  // proportion to the speeds (steady, speeding up, or a stop under way): the full contract on
+  // every channel, whatever the numbers.
   const BrakingSettings b;
   std::mt19937 rng(2024u);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<std::string> found;
+  int failing = 0;
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Input previous;
+    for (int d = 0; d < 3; ++d) previous[d] = 1.5 * uni(rng);
+    double ratio_max = HUGE_VAL;  // |a_d| / |v_d| allowed on every channel
+    for (int d = 0; d < 3; ++d) ratio_max = std::min(ratio_max, b.deceleration[d] / std::abs(previous[d]));
+    const double ratio = ratio_max * uni(rng);  // < 0: speeding up, > 0: slowing down
+    const Input previous2 = previous * (1.0 + ratio * kStep);
+    const std::vector<Input> u = simulate(b, previous, previous2);
+    bool all_recoverable = true;
+    for (int d = 0; d < 3; ++d) {
+      const double dir = previous[d] > 0.0 ? 1.0 : -1.0;
+      const double a = dir * (previous[d] - previous2[d]) / kStep;
+      all_recoverable = all_recoverable && recoverable(std::abs(previous[d]), a, b.jerk[d] * kStep);
+    }
+    if (!all_recoverable) continue;
+    for (int d = 0; d < 3; ++d) {
+      ++checked;
+      const auto breach = breaches(b, u, d);
+      if (!breach.empty()) {
+        ++failing;
+        std::ostringstream os;
+        os.precision(17);
+        os << "u_-1 = " << previous.transpose() << ", u_-2 = " << previous2.transpose() << ": "
+           << breach.front();
+        found.push_back(os.str());
+      }
+    }
+    expectDirectionKept(u);
+  }
+  EXPECT_GT(checked, 600);  // only a few slow, hard-braking histories are unrecoverable
+  EXPECT_EQ(failing, 0) << "of " << checked << " channel profiles" << firstFew(found);
+}
+
+TEST(Braking, RandomHistoriesOnEveryChannel) {
+  // Any admissible running acceleration per channel, out of proportion: every channel keeps
+  // its deceleration limit, never speeds up or reverses, and keeps its jerk limit from the
+  // second step on; the direction of u_{-1} is kept throughout.
+  const BrakingSettings b;
+  std::mt19937 rng(2025u);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   std::vector<std::string> found;
   int failing = 0;
@@ -226,21 +312,19 @@ TEST(Braking, RandomHistoriesOnEveryChannel) {
     }
     const std::vector<Input> u = simulate(b, previous, previous2);
     for (int d = 0; d < 3; ++d) {
-      const double dir = previous[d] > 0.0 ? 1.0 : -1.0;
-      const double a = dir * (previous[d] - previous2[d]) / kStep;
-      if (!recoverable(std::abs(previous[d]), a, b.jerk[d] * kStep)) continue;
       ++checked;
-      const auto breach = breaches(b, u, d);
+      const auto breach = breaches(b, u, d, /*check_first_jerk=*/false);
       if (!breach.empty()) {
         ++failing;
         std::ostringstream os;
         os.precision(17);
-        os << "u_-1 = " << previous[d] << ", u_-2 = " << previous2[d] << ": " << breach.front();
+        os << "u_-1 = " << previous.transpose() << ", u_-2 = " << previous2.transpose() << ": "
+           << breach.front();
         found.push_back(os.str());
       }
     }
+    expectDirectionKept(u);
   }
-  EXPECT_GT(checked, 850);  // only a few slow, hard-braking histories are unrecoverable
   EXPECT_EQ(failing, 0) << "of " << checked << " channel profiles" << firstFew(found);
 }
 
@@ -260,7 +344,25 @@ TEST(Braking, StopsInTimeFromTheOtherCases) {
   expectStopsInTime(BrakingSettings{}, Input(0.8, 0.0, 0.0), Input(0.75, 0.0, 0.0));
   expectStopsInTime(BrakingSettings{}, Input(-0.6, 0.0, 0.0), Input(-0.6, 0.0, 0.0));
   expectStopsInTime(BrakingSettings{}, Input(0.0, 0.0, 1.2), Input(0.0, 0.0, 1.2));
-  expectStopsInTime(BrakingSettings{}, Input(0.7, -0.4, 0.9), Input(0.68, -0.45, 0.9));
+}
+
+TEST(Braking, AllChannelsStopTogetherWithinTheScaledBound) {
+  // (0.7, -0.4, 0.9): the scaled stop's limits are the tightest per unit speed, deceleration
+  // min(1/0.7, 1/0.4, 2/0.9) = 1.43 /s and jerk min(4/0.7, 4/0.4, 8/0.9) = 5.71 /s^2, from
+  // the leader x (0.7 s to stop at its limit, against 0.4 s and 0.45 s), which runs steady:
+  // the bound of a unit speed under those limits is the bound of every channel.
+  const BrakingSettings b;
+  const Input previous(0.7, -0.4, 0.9);
+  const std::vector<Input> u = simulate(b, previous, Input(0.68, -0.45, 0.9));
+  const int stop = stopStep(u, 0);
+  ASSERT_GE(stop, 0);
+  EXPECT_EQ(stopStep(u, 1), stop);
+  EXPECT_EQ(stopStep(u, 2), stop);
+  BrakingSettings scaled;
+  scaled.deceleration = Input::Constant(1.0 / 0.7);
+  scaled.jerk = Input::Constant(4.0 / 0.7);
+  EXPECT_LE((stop + 1) * kStep, stopTimeBound(scaled, 1.0, 0.0, 0) + 1e-12);
+  expectDirectionKept(u);
 }
 
 // ---- degenerate histories ---------------------------------------------------------------------
