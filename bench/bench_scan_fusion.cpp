@@ -111,9 +111,10 @@ int main(int argc, char** argv) {
   const LaserScan rear = castScan(rear_left, world, 17);
 
   perception::FusionSettings settings;
-  // The frame struts next to each sensor, as the node configures them.
-  settings.self_hit_boxes.push_back({{0.35, -0.45, 0.0}, {0.50, -0.30, 1.2}});
-  settings.self_hit_boxes.push_back({{-0.50, 0.30, 0.0}, {-0.35, 0.45, 1.2}});
+  // The frame struts next to each sensor, inside the footprint (the fusion rejects a box that
+  // reaches outside it: it would hide the world next to the walker).
+  settings.self_hit_boxes.push_back({{0.35, -0.40, 0.0}, {0.45, -0.30, 1.2}});
+  settings.self_hit_boxes.push_back({{-0.45, 0.30, 0.0}, {-0.35, 0.40, 1.2}});
   perception::ScanFusion fusion(settings);
 
   std::vector<double> ms, cpu_ms;

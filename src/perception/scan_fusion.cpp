@@ -1,10 +1,13 @@
 #include "iwander_cbmpc/perception/scan_fusion.h"
 
+#include "iwander_cbmpc/core/footprint_cbf.h"
+
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -72,6 +75,7 @@ std::vector<SettingsViolation> FusionSettings::validate() const {
   if (!(std::isfinite(near_distance) && near_distance >= 0.0)) {
     out.push_back({"near_distance", "must be finite and >= 0 [m]"});
   }
+  if (points_per_side < 0) out.push_back({"points_per_side", "must be >= 0"});
   if (!(std::isfinite(near_spacing) && near_spacing > 0.0)) {
     out.push_back({"near_spacing", "must be finite and > 0 [m]"});
   }
@@ -180,8 +184,12 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   nearest_in_voxel_.reserve(kInitialPointCapacity);
   candidates_.reserve(kInitialPointCapacity);
   obstacles_.reserve(static_cast<std::size_t>(settings.max_points));
-  near_kept_.reserve(static_cast<std::size_t>(settings.max_points));
-  kept_too_close_dir_.reserve(static_cast<std::size_t>(settings.max_points));
+  near_kept_.reserve(kInitialPointCapacity);
+  kept_too_close_dir_.reserve(kInitialPointCapacity);
+  spaced_.reserve(kInitialPointCapacity);
+  spaced_rank_.reserve(kInitialPointCapacity);
+  spaced_side_.reserve(kInitialPointCapacity);
+  selected_.reserve(kInitialPointCapacity);
 }
 
 ScanFusion::~ScanFusion() = default;
@@ -363,39 +371,76 @@ void ScanFusion::thin() {
   std::sort(candidates_.begin(), candidates_.end());
 
   // Greedy spacing, nearest first. Points of neighbouring voxels can be closer than a voxel;
-  // the nearer one wins. A point's fate depends only on the points before it, so stopping at
-  // max_points gives exactly the max_points nearest of the fully thinned set.
+  // the nearer one wins. A point's fate depends only on the points before it, so the spaced
+  // list is a prefix-stable, nearest-first thinning.
   const double min_distance_sq = settings_.voxel_size * settings_.voxel_size;
   const double near_spacing_sq = settings_.near_spacing * settings_.near_spacing;
   const auto max_points = static_cast<std::size_t>(settings_.max_points);
+  const auto per_side =
+      static_cast<std::size_t>(std::min(settings_.points_per_side, settings_.max_points / 4));
   // Two too-close points are spaced when their beams differ by the angular spacing (they are
   // all within too_close_range of a sensor, so distance says nothing about them).
   const double too_close_cos = std::cos(settings_.too_close_angular_spacing);
+  const FootprintCbf cbf(settings_.footprint);
   near_kept_.clear();
   kept_too_close_dir_.clear();
+  spaced_.clear();
+  spaced_rank_.clear();
+  spaced_side_.clear();
+  std::array<std::size_t, kFaceCount> side_count{};
+  std::size_t sides_short = per_side > 0 ? kFaceCount : 0;  // sides below their reserve
   for (const auto& candidate : candidates_) {
-    if (obstacles_.size() == max_points) break;
+    // Once max_points are spaced, go on only while a side still lacks its reserved points.
+    if (spaced_.size() >= max_points && sides_short == 0) break;
     const auto index = static_cast<std::size_t>(candidate.second);
     const Point2& p = fused_[index];
     const Eigen::Vector2d& dir = too_close_dir_[index];
     const bool too_close = dir.x() != 0.0 || dir.y() != 0.0;
     const bool near = fine && candidate.first < near_sq;
+    const int side = cbf.activeFace(p);
+    if (spaced_.size() >= max_points && side_count[static_cast<std::size_t>(side)] >= per_side) {
+      continue;  // only a short side can still gain a point
+    }
     bool spaced = true;
-    for (std::size_t j = 0; spaced && j < obstacles_.size(); ++j) {
+    for (std::size_t j = 0; spaced && j < spaced_.size(); ++j) {
       const Eigen::Vector2d& kept_dir = kept_too_close_dir_[j];
       if (too_close && (kept_dir.x() != 0.0 || kept_dir.y() != 0.0)) {
         spaced = dir.dot(kept_dir) <= too_close_cos ||
-                 (p - obstacles_[j]).squaredNorm() >= near_spacing_sq;
+                 (p - spaced_[j]).squaredNorm() >= near_spacing_sq;
         continue;
       }
       const double limit = near && near_kept_[j] ? near_spacing_sq : min_distance_sq;
-      spaced = (p - obstacles_[j]).squaredNorm() >= limit;
+      spaced = (p - spaced_[j]).squaredNorm() >= limit;
     }
     if (spaced) {
-      obstacles_.push_back(p);
+      spaced_.push_back(p);
+      spaced_rank_.push_back(candidate.first);
+      spaced_side_.push_back(side);
       near_kept_.push_back(near);
       kept_too_close_dir_.push_back(dir);
+      if (per_side > 0 && ++side_count[static_cast<std::size_t>(side)] == per_side) --sides_short;
     }
+  }
+  // The reserve of each side, then the nearest of the rest; handed over nearest first.
+  selected_.assign(spaced_.size(), 0);
+  std::size_t chosen = 0;
+  std::array<std::size_t, kFaceCount> taken{};
+  for (std::size_t i = 0; i < spaced_.size() && chosen < max_points; ++i) {
+    std::size_t& n = taken[static_cast<std::size_t>(spaced_side_[i])];
+    if (n < per_side) {
+      ++n;
+      selected_[i] = 1;
+      ++chosen;
+    }
+  }
+  for (std::size_t i = 0; i < spaced_.size() && chosen < max_points; ++i) {
+    if (!selected_[i]) {
+      selected_[i] = 1;
+      ++chosen;
+    }
+  }
+  for (std::size_t i = 0; i < spaced_.size(); ++i) {
+    if (selected_[i]) obstacles_.push_back(spaced_[i]);
   }
   counters_.points_out += obstacles_.size();
 }

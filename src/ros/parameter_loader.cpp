@@ -160,6 +160,8 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> double& { return c.admittance_baseline.obstacle_cluster_gap; }),
       doubleEntry("fusion/voxel_size", [](NodeConfig& c) -> double& { return c.fusion.voxel_size; }),
       doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
+      intEntry("fusion/points_per_side",
+               [](NodeConfig& c) -> int& { return c.fusion.points_per_side; }),
       // One self-hit box in the base frame (the user's legs, frame struts): [x_min, y_min,
       // x_max, y_max] [m], all heights.
       {"fusion/self_hit_box",

@@ -417,6 +417,45 @@ TEST(ScanFusion, SelectionReturnsTheMaxPointsNearestNearestFirst) {
   for (int k = 0; k < 20; ++k) expectPoint(obstacles[k], 0.5 + 0.15 * k, 0.0);
 }
 
+TEST(ScanFusion, EachSideKeepsItsReserveWhenOneSurfaceIsNearer) {
+  // A box face 2.5 cm ahead (81 points, kept 1 cm apart: near thinning) and three points of a
+  // second box 6 cm off the right face. Nearest-only selection gives all 20 slots to the face
+  // ahead; with the side reserve the right-hand box is handed over too. (Seen in the campaign:
+  // the walker slid sideways toward such a box, which entered the set 3 cm away, too late.)
+  const auto scene = [](ScanFusion& fusion) {
+    for (int i = 0; i <= 80; ++i) {
+      ASSERT_EQ(addPoint(fusion, 0.475, -0.4 + 0.01 * i, 0.3f), ScanError::kOk);
+    }
+    for (const double x : {-0.15, 0.0, 0.15}) {
+      ASSERT_EQ(addPoint(fusion, x, -0.46, 0.3f), ScanError::kOk);
+    }
+  };
+  const auto rightHandPoints = [](const PointList& points) {
+    return std::count_if(points.begin(), points.end(),
+                         [](const Point2& p) { return p.y() < -0.45; });
+  };
+  FusionSettings settings = wideSettings();
+  ASSERT_EQ(settings.points_per_side, 4);
+  ScanFusion balanced(settings);
+  scene(balanced);
+  const PointList& kept = balanced.obstacles();
+  ASSERT_EQ(kept.size(), 20u);
+  EXPECT_EQ(rightHandPoints(kept), 3);
+  const FootprintCbf cbf(settings.footprint);
+  for (std::size_t k = 1; k < kept.size(); ++k) {
+    EXPECT_LE(cbf.clearance(kept[k - 1]), cbf.clearance(kept[k]) + 1e-12) << "nearest first";
+  }
+
+  settings.points_per_side = 0;  // the paper's N_obs nearest
+  ScanFusion nearest_only(settings);
+  scene(nearest_only);
+  EXPECT_EQ(nearest_only.obstacles().size(), 20u);
+  EXPECT_EQ(rightHandPoints(nearest_only.obstacles()), 0);
+
+  settings.points_per_side = -1;
+  EXPECT_FALSE(settings.validate().empty());
+}
+
 TEST(ScanFusion, MatchesABruteForceReferenceOnScatteredPoints) {
   FusionSettings settings;
   settings.max_points = 60;

@@ -25,6 +25,13 @@
 // the point nearest to the footprint is kept; then, in order of increasing clearance, a point is
 // kept only if it is at least voxel_size from every point kept before it. Every kept pair is
 // therefore >= voxel_size apart and the point nearest to the footprint is always kept, unmoved.
+//
+// Of the thinned points, max_points go to the controller: first up to points_per_side of the
+// nearest ones facing each side of the footprint (the side is the point's argmax face of
+// core/footprint_cbf.h), then the nearest of the rest. Not in the paper, which hands over the
+// N_obs nearest. Nearest-only let one surface take every slot: in the campaign a box 2.5 cm
+// ahead filled all 20 (near thinning keeps its points 1 cm apart) while the walker slid
+// sideways at 0.37 m/s toward a second box that entered the set 3 cm away, too late to stop.
 #pragma once
 
 #include <array>
@@ -98,6 +105,9 @@ struct FusionSettings {
   /// box 45 deg to the left). near_distance = 0 restores plain thinning.
   double near_distance = 0.05;
   double near_spacing = 0.01;  ///< [m]
+  /// Slots of max_points reserved for the nearest points facing each side of the footprint;
+  /// 0 hands over the max_points nearest, as the paper does; at most max_points / 4 apply.
+  int points_per_side = 4;
   /// Too-close points (-Inf beams) of one sensor are thinned by the angle between their beams
   /// instead of by distance [rad]. Not in the paper. All of them lie within too_close_range of
   /// the sensor, so distance thinning kept ONE of them and lost where the obstacle is: in
@@ -176,8 +186,9 @@ class ScanFusion {
   /// Forgets the points of this period (not the counters).
   void clear();
 
-  /// The at most max_points thinned points nearest to the footprint, nearest first, base frame
-  /// [m]. Thinning runs here, and only when points were added since the last call.
+  /// At most max_points thinned points, nearest first, base frame [m]: the points_per_side
+  /// nearest facing each side, then the nearest of the rest. Thinning runs here, and only when
+  /// points were added since the last call.
   const PointList& obstacles();
 
   /// Every point that entered thinning (valid, self hits removed), base frame [m]: for RViz.
@@ -223,6 +234,10 @@ class ScanFusion {
   /// zero otherwise; and the same per kept obstacle.
   std::vector<Eigen::Vector2d> too_close_dir_;
   std::vector<Eigen::Vector2d> kept_too_close_dir_;
+  PointList spaced_;                      ///< every thinned point, nearest first
+  std::vector<double> spaced_rank_;       ///< its clearance rank
+  std::vector<int> spaced_side_;          ///< its side (argmax face)
+  std::vector<std::uint8_t> selected_;    ///< per spaced point: handed to the controller
   PointList obstacles_;
   bool thinned_ = true;
   double oldest_stamp_s_;
