@@ -165,6 +165,13 @@ add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
 target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception)
 iwander_warnings(cbmpc_bench_scan_fusion)
 
+# ---- fuzzing (issue 6): libFuzzer harnesses, clang only (scripts/run_fuzz.sh) ----------------
+option(IWANDER_BUILD_FUZZERS
+  "Build the libFuzzer harnesses (clang); sanitizes the core, perception and C API libraries" OFF)
+if(IWANDER_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
+
 # ---- install and export ---------------------------------------------------------------------
 install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iwander_cbmpc_capi
   EXPORT iwander_cbmpcTargets

@@ -134,6 +134,13 @@ if(IWANDER_BUILD_ROS)
     rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
     rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
     rostest_fault_clock_jump PROPERTIES RESOURCE_LOCK simulator_stack)
+  # Label of the whole-stack runs in the simulator's lockstep, for scripts/run_sanitized_tests.sh
+  # (under ASan a run can stall in the lockstep; see there).
+  set_property(TEST rostest_sim_front_cbmpc rostest_sim_front_admittance rostest_sim_corridor_cbmpc
+    rostest_sim_corridor_reversed_cbmpc rostest_fault_lidar_silent rostest_fault_lidars_silent
+    rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
+    rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
+    rostest_fault_clock_jump APPEND PROPERTY LABELS simulator_stack)
 endif()
 
 if(IWANDER_BUILD_ROS)
