@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -419,7 +420,159 @@ void readObstacle(const YAML::Node& node, std::size_t index, const std::string& 
 
 }  // namespace
 
-WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source) {
+namespace {
+
+std::string joinPath(const std::string& dir, const std::string& path) {
+  if (path.empty() || path.front() == '/' || dir.empty()) return path;
+  return dir.back() == '/' ? dir + path : dir + "/" + path;
+}
+
+std::string directoryOf(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
+}
+
+// A PGM image (P5 binary with maxval <= 255, or P2 ASCII with maxval <= 65535), as values
+// scaled to 0..255. Row 0 is the top row.
+struct Pgm {
+  int width = 0;
+  int height = 0;
+  std::vector<double> value;  // width * height, row-major
+};
+
+Pgm readPgm(const std::string& path) {
+  constexpr long kMaxCells = 4096L * 4096L;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw WorldFileError(path + ": cannot open the map image");
+  const auto bad = [&path](const std::string& what) {
+    return WorldFileError(path + ": not a usable PGM image: " + what);
+  };
+  // Header tokens, skipping whitespace and '#' comments.
+  const auto token = [&]() {
+    std::string t;
+    char c = 0;
+    while (in.get(c)) {
+      if (c == '#') {
+        std::string comment;
+        std::getline(in, comment);
+      } else if (!std::isspace(static_cast<unsigned char>(c))) {
+        t.push_back(c);
+        break;
+      }
+    }
+    while (in.get(c) && !std::isspace(static_cast<unsigned char>(c))) t.push_back(c);
+    return t;
+  };
+  const auto number = [&](const char* what, long max) {
+    const std::string t = token();
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) {
+      throw bad(std::string("bad ") + what + " '" + t + "'");
+    }
+    const long v = std::stol(t);
+    if (v < 1 || v > max) throw bad(std::string(what) + " " + t + " out of range");
+    return v;
+  };
+  const std::string magic = token();
+  if (magic != "P5" && magic != "P2") throw bad("magic '" + magic + "', expected P5 or P2");
+  Pgm pgm;
+  pgm.width = static_cast<int>(number("width", 4096));
+  pgm.height = static_cast<int>(number("height", 4096));
+  const long maxval = number("maxval", magic == "P5" ? 255 : 65535);
+  const long cells = static_cast<long>(pgm.width) * pgm.height;
+  if (cells > kMaxCells) throw bad("more than 4096 x 4096 cells");
+  pgm.value.resize(static_cast<std::size_t>(cells));
+  const double scale = 255.0 / static_cast<double>(maxval);
+  if (magic == "P5") {
+    // The single whitespace after maxval was consumed by token().
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(cells));
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(cells));
+    if (in.gcount() != cells) throw bad("the pixel data ends early");
+    for (long i = 0; i < cells; ++i) {
+      if (bytes[static_cast<std::size_t>(i)] > maxval) throw bad("a pixel exceeds maxval");
+      pgm.value[static_cast<std::size_t>(i)] = bytes[static_cast<std::size_t>(i)] * scale;
+    }
+  } else {
+    for (long i = 0; i < cells; ++i) {
+      const std::string t = token();
+      if (t.empty()) throw bad("the pixel data ends early");
+      if (t.size() > 5 || t.find_first_not_of("0123456789") != std::string::npos) {
+        throw bad("bad pixel '" + t + "'");
+      }
+      const long v = std::stol(t);
+      if (v > maxval) throw bad("a pixel exceeds maxval");
+      pgm.value[static_cast<std::size_t>(i)] = static_cast<double>(v) * scale;
+    }
+  }
+  return pgm;
+}
+
+}  // namespace
+
+int addOccupancyMap(const std::string& map_yaml_path, World& world) {
+  std::ifstream in(map_yaml_path);
+  if (!in) throw WorldFileError(map_yaml_path + ": cannot open the map file");
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw WorldFileError(map_yaml_path + ": not valid YAML: " + e.what());
+  }
+  const std::string& source = map_yaml_path;
+  if (!root.IsMap()) throw WorldFileError(source + ": expected a map at the top level");
+  checkKeys(root, {"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh",
+                   "mode"},
+            {"image", "resolution", "origin", "occupied_thresh"}, source, "map");
+  if (!root["image"].IsScalar() || root["image"].Scalar().empty()) {
+    fail(source, "image", "expected a file name");
+  }
+  const double resolution = readNumber(root["resolution"], source, "resolution");
+  if (!(resolution > 0.0)) fail(source, "resolution", "must be > 0 [m]");
+  const Eigen::VectorXd origin = readVector(root["origin"], 3, source, "origin");
+  const double occupied = readNumber(root["occupied_thresh"], source, "occupied_thresh");
+  if (!(occupied >= 0.0 && occupied <= 1.0)) fail(source, "occupied_thresh", "must be in [0, 1]");
+  bool negate = false;
+  if (root["negate"]) {
+    const double n = readNumber(root["negate"], source, "negate");
+    if (n != 0.0 && n != 1.0) fail(source, "negate", "must be 0 or 1");
+    negate = n == 1.0;
+  }
+  if (root["mode"] && (!root["mode"].IsScalar() || root["mode"].Scalar() != "trinary")) {
+    fail(source, "mode", "only 'trinary' (the default) is supported");
+  }
+  const Pgm pgm = readPgm(joinPath(directoryOf(map_yaml_path), root["image"].Scalar()));
+
+  const double c = std::cos(origin[2]);
+  const double s = std::sin(origin[2]);
+  int boxes = 0;
+  for (int row = 0; row < pgm.height; ++row) {
+    // The map's y grows upward; the image's rows grow downward.
+    const double y = (pgm.height - 1 - row + 0.5) * resolution;
+    int col = 0;
+    while (col < pgm.width) {
+      const auto isOccupied = [&](int x) {
+        const double v = pgm.value[static_cast<std::size_t>(row) * pgm.width + x];
+        const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
+        return p > occupied;
+      };
+      if (!isOccupied(col)) {
+        ++col;
+        continue;
+      }
+      const int first = col;
+      while (col < pgm.width && isOccupied(col)) ++col;
+      const double x = 0.5 * (first + col) * resolution;  // centre of the run, map frame
+      const Point2 centre(origin[0] + c * x - s * y, origin[1] + s * x + c * y);
+      world.addBox(centre, (col - first) * resolution, resolution, origin[2]);
+      ++boxes;
+    }
+  }
+  return boxes;
+}
+
+WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source,
+                         const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -427,8 +580,8 @@ WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source
     throw WorldFileError(source + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw WorldFileError(source + ": expected a map at the top level");
-  checkKeys(root, {"name", "start", "goal", "route", "obstacles"}, {"name", "start"}, source,
-            "top level");
+  checkKeys(root, {"name", "start", "goal", "route", "obstacles", "map"}, {"name", "start"},
+            source, "top level");
   WorldFile file;
   if (!root["name"].IsScalar() || root["name"].Scalar().empty()) {
     fail(source, "name", "expected a non-empty string");
@@ -458,6 +611,12 @@ WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       readObstacle(obstacles[i], i, source, file.world);
     }
+  }
+  if (root["map"]) {
+    if (!root["map"].IsScalar() || root["map"].Scalar().empty()) {
+      fail(source, "map", "expected the path of a map_server map YAML");
+    }
+    addOccupancyMap(joinPath(base_dir, root["map"].Scalar()), file.world);
   }
   return file;
 }
@@ -513,7 +672,7 @@ WorldFile loadWorldFile(const std::string& path) {
   if (!in) throw WorldFileError(path + ": cannot open the world file");
   std::stringstream text;
   text << in.rdbuf();
-  return parseWorldFile(text.str(), path);
+  return parseWorldFile(text.str(), path, directoryOf(path));
 }
 
 }  // namespace sim

@@ -3,7 +3,11 @@
 // The footprint is the paper's: a = 0.45 m, b = 0.40 m.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -462,3 +466,113 @@ TEST(WorldClearanceAhead, HandComputedDistances) {
 }
 
 }  // namespace
+
+// ---- map_server-style occupancy maps ----------------------------------------------------------
+
+namespace {
+
+// A fresh directory for one test's files.
+std::filesystem::path scratchDir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("iwander_world_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void writeFile(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// 4 x 3 cells, row 0 at the top: black (0) is occupied, white (255) free, 128 below the 0.65
+// threshold (occupancy 0.498): free.
+const char* kPgmAscii = "P2\n# a comment\n4 3\n255\n0 0 255 255\n255 255 255 0\n255 128 255 255\n";
+const char* kMapYaml =
+    "image: map.pgm\nresolution: 0.5\norigin: [1.0, 2.0, 0.0]\nnegate: 0\n"
+    "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+}  // namespace
+
+TEST(OccupancyMap, RunsOfOccupiedCellsBecomeBoxes) {
+  const auto dir = scratchDir("runs");
+  writeFile(dir / "map.pgm", kPgmAscii);
+  writeFile(dir / "map.yaml", kMapYaml);
+  World w;
+  // Row 0 (top, y = 2 + 2.5 * 0.5 = 3.25): cells 0-1, one box x 1.0..2.0; row 1 (y = 2.75):
+  // cell 3, x 2.5..3.0; row 2: nothing.
+  EXPECT_EQ(iwander_cbmpc::sim::addOccupancyMap((dir / "map.yaml").string(), w), 2);
+  ASSERT_EQ(w.obstacles().size(), 2u);
+  EXPECT_NEAR(w.rayCast(Point2(1.5, 0.0), Vec2(0, 1), 10.0), 3.0, 1e-9);   // bottom of row 0
+  EXPECT_NEAR(w.rayCast(Point2(1.05, 0.0), Vec2(0, 1), 10.0), 3.0, 1e-9);  // inside its run
+  EXPECT_NEAR(w.rayCast(Point2(2.75, 0.0), Vec2(0, 1), 10.0), 2.5, 1e-9);  // bottom of row 1
+  EXPECT_GT(w.rayCast(Point2(2.25, 0.0), Vec2(0, 1), 10.0), 10.0);         // column 2 is free
+  EXPECT_NEAR(w.rayCast(Point2(0.0, 3.25), Vec2(1, 0), 10.0), 1.0, 1e-9);  // row 0 from the left
+
+  // negate: white is occupied. Row 0: cells 2-3; row 1: cells 0-2; row 2: cell 0 and 2-3.
+  writeFile(dir / "negated.yaml", std::string(kMapYaml).replace(
+                                      std::string(kMapYaml).find("negate: 0"), 9, "negate: 1"));
+  World n;
+  EXPECT_EQ(iwander_cbmpc::sim::addOccupancyMap((dir / "negated.yaml").string(), n), 4);
+
+  // The same image as binary P5 gives the same world.
+  const unsigned char pixels[] = {0, 0, 255, 255, 255, 255, 255, 0, 255, 128, 255, 255};
+  writeFile(dir / "map.pgm", std::string("P5\n4 3\n255\n") +
+                                 std::string(reinterpret_cast<const char*>(pixels), 12));
+  World b;
+  EXPECT_EQ(iwander_cbmpc::sim::addOccupancyMap((dir / "map.yaml").string(), b), 2);
+  EXPECT_NEAR(b.rayCast(Point2(2.75, 0.0), Vec2(0, 1), 10.0), 2.5, 1e-9);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(OccupancyMap, AWorldFileReferencesItsMapRelatively) {
+  const auto dir = scratchDir("world");
+  writeFile(dir / "map.pgm", kPgmAscii);
+  writeFile(dir / "map.yaml", kMapYaml);
+  writeFile(dir / "w.yaml",
+            "name: mapped\nstart: [0, 0, 0]\nmap: map.yaml\n"
+            "obstacles:\n  - {type: circle, center: [-3, 0], radius: 0.2}\n");
+  const WorldFile f = iwander_cbmpc::sim::loadWorldFile((dir / "w.yaml").string());
+  EXPECT_EQ(f.world.obstacles().size(), 3u);  // the circle and the map's two boxes
+  EXPECT_NEAR(f.world.rayCast(Point2(2.75, 0.0), Vec2(0, 1), 10.0), 2.5, 1e-9);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(OccupancyMap, BadMapsNameTheFileAndTheProblem) {
+  const auto dir = scratchDir("bad");
+  const std::string map = (dir / "map.yaml").string();
+  const auto errorOfMap = [&](const std::string& yaml, const std::string& pgm) {
+    writeFile(dir / "map.yaml", yaml);
+    writeFile(dir / "map.pgm", pgm);
+    World w;
+    try {
+      iwander_cbmpc::sim::addOccupancyMap(map, w);
+    } catch (const WorldFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  auto has = [](const std::string& message, const std::string& part) {
+    return message.find(part) != std::string::npos;
+  };
+  std::string m = errorOfMap(kMapYaml, "P3\n4 3\n255\n");
+  EXPECT_TRUE(has(m, "map.pgm") && has(m, "magic")) << m;
+  m = errorOfMap(kMapYaml, std::string("P5\n4 3\n255\n") + std::string(5, '\0'));
+  EXPECT_TRUE(has(m, "ends early")) << m;
+  m = errorOfMap(kMapYaml, "P2\n4 3\n255\n0 0 0\n");
+  EXPECT_TRUE(has(m, "ends early")) << m;
+  m = errorOfMap(kMapYaml, "P2\n0 3\n255\n");
+  EXPECT_TRUE(has(m, "width")) << m;
+  m = errorOfMap(kMapYaml, "P2\n2 1\n100\n0 101\n");
+  EXPECT_TRUE(has(m, "exceeds maxval")) << m;
+  m = errorOfMap(std::string(kMapYaml).replace(std::string(kMapYaml).find("0.5"), 3, "0.0"),
+                 kPgmAscii);
+  EXPECT_TRUE(has(m, "map.yaml") && has(m, "resolution")) << m;
+  m = errorOfMap(std::string(kMapYaml) + "colour: red\n", kPgmAscii);
+  EXPECT_TRUE(has(m, "unknown key 'colour'")) << m;
+  m = errorOfMap("image: missing.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\n",
+                 kPgmAscii);
+  EXPECT_TRUE(has(m, "missing.pgm") && has(m, "cannot open")) << m;
+  std::filesystem::remove_all(dir);
+}

@@ -123,11 +123,22 @@ double clearanceAhead(const World& world, const FootprintSettings& footprint,
 /// ends at A, route reversed. Throws std::invalid_argument when the world has no goal.
 WorldFile reversed(const WorldFile& file);
 
-/// Reads and validates a world file (format above); throws WorldFileError.
+/// Reads and validates a world file (format above); throws WorldFileError. A relative `map`
+/// path is taken from the world file's directory.
 WorldFile loadWorldFile(const std::string& path);
 
-/// The same from YAML text; `source` names it in error messages.
-WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source);
+/// The same from YAML text; `source` names it in error messages, a relative `map` path is
+/// taken from `base_dir` (the working directory when empty).
+WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source,
+                         const std::string& base_dir = "");
+
+/// Adds the occupied cells of a map_server-style map (its YAML: image, resolution,
+/// origin [x, y, yaw], negate, occupied_thresh; the image a binary or ASCII PGM, row 0 at the
+/// top) to `world`: each run of occupied cells along an image row becomes one box. A cell is
+/// occupied when its occupancy, (255 - v) / 255 (v / 255 with negate), exceeds
+/// occupied_thresh; unknown cells count as free. Throws WorldFileError naming the file.
+/// Returns the number of boxes added.
+int addOccupancyMap(const std::string& map_yaml_path, World& world);
 
 }  // namespace sim
 }  // namespace iwander_cbmpc
