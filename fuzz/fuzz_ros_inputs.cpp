@@ -82,8 +82,8 @@ bool verbose() {
 // Solve budget of the harness [s] (the node: 0.05 s). Under ASan + UBSan a full solve with 20
 // points takes 4-13 ms; with this budget most such steps run out of time and keep the last
 // exactly feasible plan or brake, which the checks cover like any other outcome, while steps
-// with few points still converge. 2 ms: about 570 exec/s on one core (1 ms: 720 exec/s, but
-// 15 % less coverage after 25 s).
+// with few points still converge. On one core, 2 ms: 570 exec/s over the first 25 s (397 exec/s
+// averaged over 10^6 inputs); 1 ms: 720 exec/s, but 15 % less coverage after 25 s.
 constexpr double kFuzzSolveBudget = 0.002;
 
 using Bytes = std::pair<const std::uint8_t*, std::size_t>;

@@ -11,8 +11,8 @@
 # harness; exits 1 on any crash, timeout, out-of-memory, leak, sanitizer report or failed check
 # of a harness, 2 on a usage error. Crash inputs and logs stay in build-fuzz/fuzz-results/<harness>/;
 # reproduce with build-fuzz/fuzz/<harness> <input> (IWANDER_FUZZ_VERBOSE=1 prints each step).
-#   --ci            the CI run: 60 s per harness (about 5 min on the 2-core machine with a
-#                   fresh build; SECONDS still overrides)
+#   --ci            the CI run: 60 s per harness (3 min in all on one core of the 2-core machine
+#                   from a clean build-fuzz/; SECONDS still overrides)
 #   --runs N        stop each harness after N executions (the long run: --runs 1000000)
 #   --harness NAME  only this harness (fuzz_ros_inputs or fuzz_capi); repeatable
 #   --work DIR      keep the working corpora in DIR/<harness> across runs (default: a temp dir)
