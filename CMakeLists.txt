@@ -66,7 +66,8 @@ target_sources(iwander_cbmpc_sim PRIVATE src/sim/walker_simulation.cpp src/sim/w
 # library goes in as its plain flags (empty with glibc >= 2.34), not as Threads::Threads: the
 # exported sim target then needs no find_dependency(Threads) in the package config.
 find_package(Threads REQUIRED)
-target_sources(iwander_cbmpc_sim PRIVATE src/sim/protocol.cpp src/sim/campaign.cpp)
+target_sources(iwander_cbmpc_sim PRIVATE src/sim/protocol.cpp src/sim/campaign.cpp
+  src/sim/stall_analysis.cpp)
 target_link_libraries(iwander_cbmpc_sim PUBLIC ${CMAKE_THREAD_LIBS_INIT})
 target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_perception PRIVATE yaml-cpp)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)

@@ -33,6 +33,7 @@ iwander_gtest(sim test_protocol iwander_cbmpc_sim)
 # says whether the CB-MPC collided or penetrated anywhere (2 s budget: outcomes, not timing;
 # what the 50 ms budget does under load is in the README).
 iwander_gtest(sim test_campaign iwander_cbmpc_sim)
+iwander_gtest(sim test_stall_analysis iwander_cbmpc_sim)
 add_test(NAME test_campaign_50
   COMMAND $<TARGET_FILE:cbmpc_campaign> --episodes 50 --jobs 2 --seed 1 --max-solve-time 2
           --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)

@@ -86,25 +86,6 @@ std::string clock(double seconds) {
   return buffer;
 }
 
-bool writeTimeSeries(const std::string& path, const TrialResult& r) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) return false;
-  std::fputs(
-      "t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,active_faces,"
-      "solve_ms,fallback\n",
-      f);
-  for (const TrialSample& s : r.samples) {
-    std::fprintf(f,
-                 "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.5f,%.4g,%d,"
-                 "%.3f,%d\n",
-                 s.time_s, s.pose.x(), s.pose.y(), s.pose.z(), s.velocity.x(), s.velocity.y(),
-                 s.velocity.z(), s.command.x(), s.command.y(), s.command.z(), s.wrench.x(),
-                 s.wrench.y(), s.wrench.z(), s.clearance, s.slack, s.active_faces,
-                 s.solve_time_ms, s.fallback ? 1 : 0);
-  }
-  return std::fclose(f) == 0;
-}
-
 // Paper Table I, by condition (the no-obstacle condition is not in the table: no collision).
 const std::map<std::string, std::pair<int, int>> kPaperCollisions = {
     {"corridor", {3, 1}}, {"45l", {4, 1}}, {"45r", {5, 0}}, {"front", {12, 0}}, {"none", {0, 0}}};
@@ -236,7 +217,7 @@ int main(int argc, char** argv) {
     }
     if (!timeseries) return;
     const std::string path = series_dir + "/" + trial.id + ".csv";
-    if (!writeTimeSeries(path, result)) {
+    if (!writeSamplesCsv(path, result.samples)) {
       std::lock_guard<std::mutex> lock(write_errors_mutex);
       write_errors.push_back(path);
     }

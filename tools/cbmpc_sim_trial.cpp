@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -29,20 +28,6 @@ int usage(const char* message) {
                "[--seed N] [--timeout S] [--csv PREFIX] [--worlds-dir DIR]\n",
                message);
   return 2;
-}
-
-void writeCsv(const std::string& path, const TrialResult& r) {
-  std::ofstream out(path);
-  out << "t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,"
-         "active_faces,solve_ms,fallback\n";
-  for (const TrialSample& s : r.samples) {
-    out << s.time_s << ',' << s.pose.x() << ',' << s.pose.y() << ',' << s.pose.z() << ','
-        << s.velocity.x() << ',' << s.velocity.y() << ',' << s.velocity.z() << ','
-        << s.command.x() << ',' << s.command.y() << ',' << s.command.z() << ',' << s.wrench.x()
-        << ',' << s.wrench.y() << ',' << s.wrench.z() << ',' << s.clearance << ',' << s.slack
-        << ',' << s.active_faces << ',' << s.solve_time_ms << ',' << (s.fallback ? 1 : 0)
-        << '\n';
-  }
 }
 
 }  // namespace
@@ -134,7 +119,12 @@ int main(int argc, char** argv) {
                   r.trajectory.back().z());
     }
     if (!r.last_fallback.empty()) std::printf("  last fallback: %s\n", r.last_fallback.c_str());
-    if (!csv_prefix.empty()) writeCsv(csv_prefix + "_" + toString(kind) + ".csv", r);
+    if (!csv_prefix.empty() &&
+        !writeSamplesCsv(csv_prefix + "_" + toString(kind) + ".csv", r.samples)) {
+      std::fprintf(stderr, "cbmpc_sim_trial: cannot write %s_%s.csv\n", csv_prefix.c_str(),
+                   toString(kind));
+      return 2;
+    }
     if (kind == ControllerKind::kCbmpc && !r.collisions.empty()) cbmpc_safe = false;
   }
   return cbmpc_safe ? 0 : 1;

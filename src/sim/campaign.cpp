@@ -1,8 +1,11 @@
 #include "iwander_cbmpc/sim/campaign.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
+#include <map>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 
@@ -11,14 +14,27 @@ namespace sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// The footprint's full width: the narrowest gap the walker can pass straight through [m].
-constexpr double kWalkerWidth = 0.80;
+// A sighted user walks the centre of the gap beside a box in a corridor from this far before
+// the box [m] (a person lines up with a narrow passage before entering it).
+constexpr double kLineUpDistance = 1.0;
 
 struct Random {
   explicit Random(std::uint64_t seed) : rng(static_cast<std::mt19937::result_type>(seed)) {}
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
   bool coin() { return integer(0, 1) == 1; }
+  // x first, then y. Every draw is its own statement: the order in which a function's
+  // arguments are evaluated is unspecified, and an episode must not depend on the compiler.
+  Point2 point(double x_lo, double x_hi, double y_lo, double y_hi) {
+    const double x = uniform(x_lo, x_hi);
+    return Point2(x, uniform(y_lo, y_hi));
+  }
+  // A box at `centre` with sides drawn from [lo, hi] (x, then y) and a yaw in [0, pi).
+  void addBox(World& w, const Point2& centre, double lo, double hi) {
+    const double size_x = uniform(lo, hi);
+    const double size_y = uniform(lo, hi);
+    w.addBox(centre, size_x, size_y, uniform(0.0, kPi));
+  }
   std::mt19937 rng;
 };
 
@@ -46,17 +62,30 @@ WorldFile drawWorld(Random& r, WorldKind kind) {
   f.goal = Point2(5.0, 0.0);
   switch (kind) {
     case WorldKind::kCorridor: {
+      const FootprintSettings footprint;
+      const double walker_width = 2.0 * footprint.half_width;
       const double width = r.uniform(1.1, 1.6);
       addCorridor(f.world, 0.8, 6.8, 0.0, width);
       f.goal = Point2(7.6, 0.0);
-      if (r.coin() && width - 0.1 >= kWalkerWidth + 0.05) {
+      f.route.clear();
+      if (r.coin() && width - 0.1 >= walker_width + 0.05) {
         // A box against one wall, leaving the walker's width plus 5 cm at least.
         const double side = r.coin() ? 1.0 : -1.0;
-        const double depth = r.uniform(0.1, width - kWalkerWidth - 0.05);
-        f.world.addBox(Point2(r.uniform(2.5, 5.0), side * (0.5 * width - 0.5 * depth)),
-                       r.uniform(0.2, 0.6), depth);
+        const double depth = r.uniform(0.1, width - walker_width - 0.05);
+        const double x = r.uniform(2.5, 5.0);
+        const double length = r.uniform(0.2, 0.6);
+        f.world.addBox(Point2(x, side * (0.5 * width - 0.5 * depth)), length, depth);
+        // The sighted user sees the box and walks the middle of the gap beside it, from
+        // kLineUpDistance before it until the walker's back is past it (the user switches to
+        // the next waypoint within waypoint_tolerance of one: 0.3 m, plus 0.1 m to spare).
+        const double gap_centre = -side * 0.5 * depth;
+        const double tolerance = SimulatedUserSettings().waypoint_tolerance + 0.1;
+        f.route.push_back(
+            Point2(x - 0.5 * length - footprint.half_length - kLineUpDistance, gap_centre));
+        f.route.push_back(
+            Point2(x + 0.5 * length + footprint.half_length + tolerance, gap_centre));
       }
-      f.route = {Point2(7.6, 0.0)};
+      f.route.push_back(f.goal);
       break;
     }
     case WorldKind::kDoorway: {
@@ -68,15 +97,13 @@ WorldFile drawWorld(Random& r, WorldKind kind) {
       break;
     }
     case WorldKind::kBox:
-      f.world.addBox(Point2(r.uniform(2.0, 3.2), r.uniform(-0.6, 0.6)), r.uniform(0.3, 1.2),
-                     r.uniform(0.3, 1.2), r.uniform(0.0, kPi));
+      r.addBox(f.world, r.point(2.0, 3.2, -0.6, 0.6), 0.3, 1.2);
       break;
     case WorldKind::kCluster: {
-      const Point2 centre(r.uniform(2.2, 3.0), r.uniform(-0.5, 0.5));
+      const Point2 centre = r.point(2.2, 3.0, -0.5, 0.5);
       const int n = r.integer(3, 5);
       for (int i = 0; i < n; ++i) {
-        f.world.addBox(centre + Point2(r.uniform(-0.6, 0.6), r.uniform(-0.6, 0.6)),
-                       r.uniform(0.2, 0.5), r.uniform(0.2, 0.5), r.uniform(0.0, kPi));
+        r.addBox(f.world, centre + r.point(-0.6, 0.6, -0.6, 0.6), 0.2, 0.5);
       }
       break;
     }
@@ -99,11 +126,11 @@ WorldFile drawWorld(Random& r, WorldKind kind) {
     case WorldKind::kClutter: {
       const int n = r.integer(6, 10);
       for (int i = 0; i < n; ++i) {
-        const Point2 c(r.uniform(1.3, 4.0), r.uniform(-2.0, 2.0));
+        const Point2 c = r.point(1.3, 4.0, -2.0, 2.0);
         if (r.coin()) {
           f.world.addCircle(c, r.uniform(0.1, 0.3));
         } else {
-          f.world.addBox(c, r.uniform(0.2, 0.6), r.uniform(0.2, 0.6), r.uniform(0.0, kPi));
+          r.addBox(f.world, c, 0.2, 0.6);
         }
       }
       break;
@@ -112,11 +139,24 @@ WorldFile drawWorld(Random& r, WorldKind kind) {
   return f;
 }
 
-std::string unreached(const TrialSummary& s, const CampaignEpisode& e) {
+// The user pushed for less than this share of the last 5 s: the user stopped, not the walker.
+constexpr double kStoppedPushFraction = 0.5;
+
+// Whether the walker's footprint can get from A to B in episode `e` at all.
+bool pathExists(const CampaignEpisode& e) {
+  const CbmpcSettings controller;
+  return footprintPathExists(e.world.world, e.world.start, e.world.goal, controller.footprint,
+                             controller.ocp.safety_margin);
+}
+
+std::string unreached(const TrialSummary& s, const StallReport& stalls, bool path_exists) {
   if (s.reached_goal || !s.error.empty()) return "";
-  return discPathExists(e.world.world, e.world.start.head<2>(), e.world.goal, 0.5 * kWalkerWidth)
-             ? "not explained"
-             : "blocked";
+  if (!path_exists) return kUnreachedBlocked;
+  if (stalls.free_space_freezes > 0) return kUnreachedFreeFreeze;
+  if (stalls.freezes > 0) return kUnreachedObstacleFreeze;
+  if (stalls.final_push_fraction < kStoppedPushFraction) return kUnreachedUserStopped;
+  if (stalls.held_s > 0.0) return kUnreachedHeld;
+  return kUnreachedMoving;
 }
 
 }  // namespace
@@ -159,10 +199,17 @@ CampaignEpisode makeEpisode(std::uint64_t seed, int index) {
   return e;
 }
 
-bool discPathExists(const World& world, const Point2& from, const Point2& to, double radius,
-                    double cell) {
-  double lo_x = std::min(from.x(), to.x()), hi_x = std::max(from.x(), to.x());
-  double lo_y = std::min(from.y(), to.y()), hi_y = std::max(from.y(), to.y());
+bool footprintPathExists(const World& world, const WorldPose& start, const Point2& goal,
+                         const FootprintSettings& footprint, double margin, double cell,
+                         int headings) {
+  if (!(cell > 0.0) || !(margin >= 0.0) || headings < 1 || !start.allFinite() ||
+      !goal.allFinite()) {
+    throw std::invalid_argument("footprintPathExists: cell > 0, margin >= 0, headings >= 1");
+  }
+  // The walker's circumradius, so that the searched area goes around every obstacle.
+  const double reach = std::hypot(footprint.half_length, footprint.half_width) + 2.0 * cell;
+  double lo_x = std::min(start.x(), goal.x()), hi_x = std::max(start.x(), goal.x());
+  double lo_y = std::min(start.y(), goal.y()), hi_y = std::max(start.y(), goal.y());
   for (const Obstacle& o : world.obstacles()) {
     for (const Point2& p : o.outline) {
       lo_x = std::min(lo_x, p.x()), hi_x = std::max(hi_x, p.x());
@@ -173,53 +220,58 @@ bool discPathExists(const World& world, const Point2& from, const Point2& to, do
       lo_y = std::min(lo_y, o.center.y() - o.radius), hi_y = std::max(hi_y, o.center.y() + o.radius);
     }
   }
-  lo_x -= 2.0, lo_y -= 2.0, hi_x += 2.0, hi_y += 2.0;
-  const int nx = static_cast<int>(std::ceil((hi_x - lo_x) / cell)) + 1;
-  const int ny = static_cast<int>(std::ceil((hi_y - lo_y) / cell)) + 1;
-  // The disc is free where the world is farther than its radius from its centre (the
-  // clearance of a vanishing footprint at the cell centre).
-  FootprintSettings point;
-  point.half_length = 1e-6;
-  point.half_width = 1e-6;
-  const auto free = [&](int i, int j) {
-    const WorldPose p(lo_x + i * cell, lo_y + j * cell, 0.0);
-    return world.clearance(p, point) > radius;
+  // The grid is anchored at the start so that the start pose is a grid node.
+  const int below_x = static_cast<int>(std::ceil((start.x() - (lo_x - reach)) / cell));
+  const int below_y = static_cast<int>(std::ceil((start.y() - (lo_y - reach)) / cell));
+  const double x0 = start.x() - below_x * cell, y0 = start.y() - below_y * cell;
+  const int nx = static_cast<int>(std::ceil((hi_x + reach - x0) / cell)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi_y + reach - y0) / cell)) + 1;
+  const std::size_t per_heading = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  // 0 unknown, 1 free and queued, 2 occupied; evaluated lazily (most cells are never reached).
+  std::vector<unsigned char> state(per_heading * static_cast<std::size_t>(headings), 0);
+  const auto at = [&](int i, int j, int k) {
+    return static_cast<std::size_t>(k) * per_heading + static_cast<std::size_t>(i) * ny + j;
   };
-  const auto index = [&](const Point2& p) {
-    return std::make_pair(static_cast<int>(std::lround((p.x() - lo_x) / cell)),
-                          static_cast<int>(std::lround((p.y() - lo_y) / cell)));
+  const auto pose = [&](int i, int j, int k) {
+    return WorldPose(x0 + i * cell, y0 + j * cell, start.z() + 2.0 * kPi * k / headings);
   };
-  const auto [si, sj] = index(from);
-  const auto [gi, gj] = index(to);
-  if (!free(si, sj) || !free(gi, gj)) return false;
-  std::vector<char> seen(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
-  std::deque<std::pair<int, int>> queue{{si, sj}};
-  seen[static_cast<std::size_t>(si) * ny + sj] = 1;
-  const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  const auto centreAtGoal = [&](int i, int j) {
+    return std::hypot(x0 + i * cell - goal.x(), y0 + j * cell - goal.y()) <= cell;
+  };
+  if (world.clearance(start, footprint) <= margin) return false;
+  std::deque<std::array<int, 3>> queue{{below_x, below_y, 0}};
+  state[at(below_x, below_y, 0)] = 1;
+  const int moves[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   while (!queue.empty()) {
-    const auto [i, j] = queue.front();
+    const auto [i, j, k] = queue.front();
     queue.pop_front();
-    if (i == gi && j == gj) return true;
-    for (const auto& d : steps) {
-      const int a = i + d[0], b = j + d[1];
+    if (centreAtGoal(i, j)) return true;
+    for (const auto& m : moves) {
+      const int a = i + m[0], b = j + m[1], c = ((k + m[2]) % headings + headings) % headings;
       if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
-      char& s = seen[static_cast<std::size_t>(a) * ny + b];
-      if (s) continue;
-      s = 1;
-      if (free(a, b)) queue.emplace_back(a, b);
+      unsigned char& st = state[at(a, b, c)];
+      if (st != 0) continue;
+      st = world.clearance(pose(a, b, c), footprint) > margin ? 1 : 2;
+      if (st == 1) queue.push_back({a, b, c});
     }
   }
   return false;
 }
 
 std::vector<EpisodeOutcome> runCampaign(const CampaignSettings& settings,
-                                        const ProgressCallback& on_progress) {
-  std::vector<EpisodeOutcome> out(static_cast<std::size_t>(std::max(0, settings.episodes)));
+                                        const ProgressCallback& on_progress,
+                                        const TrialResultCallback& on_result) {
+  std::vector<int> indices = settings.only;
+  if (indices.empty()) {
+    for (int k = 1; k <= settings.episodes; ++k) indices.push_back(k);
+  }
+  std::vector<EpisodeOutcome> out(indices.size());
   WorldLibrary worlds;
   std::vector<PlannedTrial> trials;
-  for (int k = 0; k < settings.episodes; ++k) {
-    EpisodeOutcome& o = out[static_cast<std::size_t>(k)];
-    o.episode = makeEpisode(settings.seed, k + 1);
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] < 1) throw std::invalid_argument("campaign: episode indices start at 1");
+    EpisodeOutcome& o = out[k];
+    o.episode = makeEpisode(settings.seed, indices[k]);
     worlds[o.episode.world.name] = o.episode.world;
     for (ControllerKind c : {ControllerKind::kCbmpc, ControllerKind::kAdmittance}) {
       PlannedTrial t;
@@ -235,18 +287,50 @@ std::vector<EpisodeOutcome> runCampaign(const CampaignSettings& settings,
       t.settings.user = o.episode.subject.user;
       t.settings.seed = o.episode.seed;
       t.settings.timeout_s = settings.timeout_s;
-      t.settings.record_samples = false;
+      t.settings.record_samples = true;  // for the stall analysis
       t.settings.cbmpc.solver.max_solve_time_s = settings.max_solve_time_s;
       trials.push_back(t);
     }
   }
+  // Each trial's stall report goes to its own slot, written by the one worker that ran it.
+  std::map<std::string, std::size_t> slot;
+  for (std::size_t i = 0; i < trials.size(); ++i) slot[trials[i].id] = i;
+  std::vector<StallReport> stalls(trials.size());
+  // Per episode: 0 not searched, 1 a path exists, 2 blocked. Searched on the worker thread of
+  // the first trial that did not reach B (a search takes up to a few seconds); the lock only
+  // guards the flag, and two workers racing on one episode compute the same answer.
+  std::vector<int> path(out.size(), 0);
+  std::mutex path_mutex;
+  const auto analyse = [&](const PlannedTrial& trial, const TrialResult& result) {
+    const std::size_t i = slot.at(trial.id);
+    stalls[i] = analyseStalls(worlds.at(trial.world).world, trial.settings.cbmpc, result.samples);
+    if (!result.reached_goal) {
+      const std::size_t k = i / 2;
+      bool searched;
+      {
+        std::lock_guard<std::mutex> lock(path_mutex);
+        searched = path[k] != 0;
+      }
+      if (!searched) {
+        const int found = pathExists(out[k].episode) ? 1 : 2;
+        std::lock_guard<std::mutex> lock(path_mutex);
+        path[k] = found;
+      }
+    }
+    if (on_result) on_result(trial, result);
+  };
   const std::vector<TrialSummary> summaries =
-      runTrials(trials, worlds, settings.jobs, {}, on_progress);
+      runTrials(trials, worlds, settings.jobs, analyse, on_progress);
   for (std::size_t k = 0; k < out.size(); ++k) {
     out[k].cbmpc = summaries[2 * k];
     out[k].admittance = summaries[2 * k + 1];
-    out[k].cbmpc_unreached = unreached(out[k].cbmpc, out[k].episode);
-    out[k].admittance_unreached = unreached(out[k].admittance, out[k].episode);
+    out[k].cbmpc_stalls = stalls[2 * k];
+    out[k].admittance_stalls = stalls[2 * k + 1];
+    // A trial that threw has no result and so no search; its "unreached" stays empty.
+    const bool path_exists = path[k] != 2;
+    out[k].cbmpc_unreached = unreached(out[k].cbmpc, out[k].cbmpc_stalls, path_exists);
+    out[k].admittance_unreached =
+        unreached(out[k].admittance, out[k].admittance_stalls, path_exists);
   }
   return out;
 }

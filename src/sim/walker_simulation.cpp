@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -53,6 +54,25 @@ double percentile(std::vector<double> values, double q) {
   const auto index = static_cast<std::size_t>(
       std::clamp(rank, 0.0, static_cast<double>(values.size() - 1)));
   return values[index];
+}
+
+bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& samples) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fputs(
+      "t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,active_faces,"
+      "solve_ms,fallback\n",
+      f);
+  for (const TrialSample& s : samples) {
+    std::fprintf(f,
+                 "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.5f,%.4g,%d,"
+                 "%.3f,%d\n",
+                 s.time_s, s.pose.x(), s.pose.y(), s.pose.z(), s.velocity.x(), s.velocity.y(),
+                 s.velocity.z(), s.command.x(), s.command.y(), s.command.z(), s.wrench.x(),
+                 s.wrench.y(), s.wrench.z(), s.clearance, s.slack, s.active_faces,
+                 s.solve_time_ms, s.fallback ? 1 : 0);
+  }
+  return std::fclose(f) == 0;
 }
 
 namespace {

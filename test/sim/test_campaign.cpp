@@ -1,8 +1,10 @@
-// The randomised campaign's building blocks: episodes are reproducible and well formed, and
-// the "blocked" test finds paths by hand-computed cases.
+// The randomised campaign's building blocks: episodes are reproducible and well formed, sighted
+// routes are walkable, and the "blocked" test finds footprint paths by hand-computed cases.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "iwander_cbmpc/sim/campaign.h"
 
@@ -36,28 +38,103 @@ TEST(Campaign, EpisodesAreReproducibleAndWellFormed) {
   EXPECT_NE(makeEpisode(7, 3).seed, makeEpisode(8, 3).seed);
 }
 
-TEST(Campaign, DiscPathAroundAWallAndThroughAGap) {
+TEST(Campaign, SightedRoutesAreWalkableInTheWalkersOwnHeading) {
+  // The corridor's box used to stand on the sighted user's straight route, and that user stops
+  // before what it sees in its way: the route now leads through the gap beside the box. Every
+  // sighted route, walked at heading 0 (the corridors run along x; the L-corner's second leg
+  // is wide enough for the walker's length), keeps more than 1 cm from everything.
+  const FootprintSettings footprint;
+  int with_box = 0;
+  for (int i = 1; i <= 200; ++i) {
+    const CampaignEpisode e = makeEpisode(1, i);
+    if (e.behaviour != UserBehaviour::kSighted) continue;
+    if (e.kind == WorldKind::kCorridor && e.world.world.obstacles().size() == 3) {
+      ++with_box;
+      EXPECT_EQ(e.world.route.size(), 3u) << i;
+    }
+    Point2 from = e.world.start.head<2>();
+    for (const Point2& to : e.world.route) {
+      const int n = static_cast<int>((to - from).norm() / 0.01) + 1;
+      for (int j = 0; j <= n; ++j) {
+        const Point2 p = from + (to - from) * (static_cast<double>(j) / n);
+        ASSERT_GT(e.world.world.clearance(WorldPose(p.x(), p.y(), 0.0), footprint), 0.01)
+            << "episode " << i << " at (" << p.x() << ", " << p.y() << ")";
+      }
+      from = to;
+    }
+  }
+  EXPECT_GT(with_box, 5) << "corridors with a box among the first 200 episodes";
+}
+
+// A closed room from (-2, -2.5) to (6, 3.5): the searched area goes around everything, so
+// every case below is shut in.
+World room() {
   World w;
-  // A wall across x = 2 from y = -1 to y = 1: a disc of radius 0.4 goes around it.
+  w.addWall(Point2(-2.0, -2.5), Point2(6.0, -2.5));
+  w.addWall(Point2(6.0, -2.5), Point2(6.0, 3.5));
+  w.addWall(Point2(6.0, 3.5), Point2(-2.0, 3.5));
+  w.addWall(Point2(-2.0, 3.5), Point2(-2.0, -2.5));
+  return w;
+}
+
+TEST(Campaign, FootprintPathAroundAWallAndThroughADoor) {
+  const FootprintSettings walker;  // 0.9 m long (x), 0.8 m wide (y)
+  constexpr double kMargin = 0.01;
+  // A wall across x = 2 from y = -1 to y = 1: the walker goes around it, inside the room.
+  World w = room();
   w.addWall(Point2(2.0, -1.0), Point2(2.0, 1.0), 0.1);
-  EXPECT_TRUE(discPathExists(w, Point2(0, 0), Point2(4, 0), 0.4));
-  // Closed off into a 10 x 10 room: no way out.
-  World room = w;
-  room.addWall(Point2(-5, -5), Point2(5, -5));
-  room.addWall(Point2(5, -5), Point2(5, 5));
-  room.addWall(Point2(5, 5), Point2(-5, 5));
-  room.addWall(Point2(-5, 5), Point2(-5, -5));
-  EXPECT_TRUE(discPathExists(room, Point2(0, 0), Point2(4, 0), 0.4));  // around inside
-  EXPECT_FALSE(discPathExists(room, Point2(0, 0), Point2(7, 0), 0.4));  // B outside the room
-  // A door: a wall across the room with a 1.0 m gap passes a 0.8 m disc, a 0.7 m gap does not.
-  World door = room;
-  door.addWall(Point2(3.0, -5.0), Point2(3.0, -0.5), 0.1);
-  door.addWall(Point2(3.0, 0.5), Point2(3.0, 5.0), 0.1);
-  World narrow = room;
-  narrow.addWall(Point2(3.0, -5.0), Point2(3.0, -0.35), 0.1);
-  narrow.addWall(Point2(3.0, 0.35), Point2(3.0, 5.0), 0.1);
-  EXPECT_TRUE(discPathExists(door, Point2(0, 2), Point2(4, 0), 0.4));
-  EXPECT_FALSE(discPathExists(narrow, Point2(0, 2), Point2(4, 0), 0.4));
+  EXPECT_TRUE(footprintPathExists(w, WorldPose(0, 0, 0), Point2(4, 0), walker, kMargin));
+  // B outside the room: no way.
+  EXPECT_FALSE(footprintPathExists(w, WorldPose(0, 0, 0), Point2(7, 0), walker, kMargin));
+  // A wall across the room at x = 3 with a door: 0.85 m passes the 0.8 m wide walker head on
+  // (2.5 cm a side), 0.81 m does not with a 1 cm margin (0.5 cm a side), nor does 0.75 m.
+  const auto door = [](double width) {
+    World d = room();
+    d.addWall(Point2(3.0, -2.5), Point2(3.0, -0.5 * width), 0.1);
+    d.addWall(Point2(3.0, 0.5 * width), Point2(3.0, 3.5), 0.1);
+    return d;
+  };
+  EXPECT_TRUE(footprintPathExists(door(0.85), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+  EXPECT_FALSE(footprintPathExists(door(0.81), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+  EXPECT_FALSE(footprintPathExists(door(0.75), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+  // The same 0.85 m door behind a slot 0.9 m deep (a second wall 0.9 m before it): the walker
+  // cannot line up with the door, 0.9 m long and 1.2 m across its diagonal. A disc of the
+  // walker's width (0.8 m) would pass; the footprint search does not.
+  World slot = door(0.85);
+  slot.addWall(Point2(2.0, -1.0), Point2(2.0, 1.0), 0.1);  // x = 1.95 .. 2.05: 0.9 m to 2.95
+  EXPECT_FALSE(footprintPathExists(slot, WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+}
+
+TEST(Campaign, FootprintPathTurnsTheWalkerWhereItMust) {
+  // A 0.85 m gap in a wall along x at y = 1.5, B behind it. Facing +x the walker is 0.9 m long
+  // across the gap and cannot pass; turned by 90 deg it is 0.8 m wide there and can. With one
+  // heading (no turning) there is no way; with 36 the search finds the turn.
+  const FootprintSettings walker;
+  World w = room();
+  w.addWall(Point2(-2.0, 1.5), Point2(-0.425, 1.5), 0.1);
+  w.addWall(Point2(0.425, 1.5), Point2(6.0, 1.5), 0.1);
+  EXPECT_TRUE(footprintPathExists(w, WorldPose(0, 0, 0), Point2(0, 2.7), walker, 0.01));
+  EXPECT_FALSE(footprintPathExists(w, WorldPose(0, 0, 0), Point2(0, 2.7), walker, 0.01, 0.05, 1));
+  // Already turned, one heading is enough.
+  EXPECT_TRUE(footprintPathExists(w, WorldPose(0, 0, 1.5707963267948966), Point2(0, 2.7), walker,
+                                  0.01, 0.05, 1));
+}
+
+TEST(Campaign, FootprintPathRejectsBadArguments) {
+  const World w;
+  const FootprintSettings f;
+  EXPECT_THROW(footprintPathExists(w, WorldPose(0, 0, 0), Point2(1, 0), f, 0.01, 0.0),
+               std::invalid_argument);
+  EXPECT_THROW(footprintPathExists(w, WorldPose(0, 0, 0), Point2(1, 0), f, -0.01),
+               std::invalid_argument);
+  EXPECT_THROW(footprintPathExists(w, WorldPose(0, 0, 0), Point2(1, 0), f, 0.01, 0.05, 0),
+               std::invalid_argument);
+  EXPECT_THROW(footprintPathExists(w, WorldPose(0, 0, 0), Point2(NAN, 0), f, 0.01),
+               std::invalid_argument);
+  // A start that touches the world has no path.
+  World wall;
+  wall.addWall(Point2(0.45, -1.0), Point2(0.45, 1.0));
+  EXPECT_FALSE(footprintPathExists(wall, WorldPose(0, 0, 0), Point2(-2, 0), f, 0.01));
 }
 
 }  // namespace

@@ -83,6 +83,11 @@ struct TrialResult {
 /// or on invalid settings.
 TrialResult runTrial(const WorldFile& world, const TrialSettings& settings);
 
+/// The 40 Hz time series of `samples` as CSV with a header line: t, x, y, theta, vx, vy, omega,
+/// cmd_vx, cmd_vy, cmd_omega, fx, fy, tau, clearance, slack, active_faces, solve_ms, fallback.
+/// Returns false when the file cannot be written.
+bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& samples);
+
 /// The q-quantile (0..1, nearest rank rounded up) of `values`; 0 when empty.
 double percentile(std::vector<double> values, double q);
 
