@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <utility>
+#include <limits>
 #include <stdexcept>
 
 #include "iwander_cbmpc/core/admittance_reference.h"
@@ -52,8 +52,11 @@ StallReport analyseStalls(const World& world, const CbmpcSettings& controller,
   const double end_s = samples.back().time_s;
   StateTrajectory reference;
   int final_samples = 0, final_pushed = 0;
-  // The free-stall samples of the trailing window: (time, interval).
-  std::deque<std::pair<double, double>> window;
+  // The free-stall samples of the trailing window.
+  struct FreeSample {
+    double time_s, interval_s, clearance;
+  };
+  std::deque<FreeSample> window;
   double window_free_s = 0.0;
   bool in_freeze = false;
   double freeze_start_s = 0.0, freeze_min_clearance = 0.0;
@@ -106,17 +109,22 @@ StallReport analyseStalls(const World& world, const CbmpcSettings& controller,
     // The trailing window: a freeze starts when it holds freeze_duration_s of free stall (the
     // tolerance keeps exactly 40 samples of 25 ms a freeze) and ends when it holds none.
     if (free_stall) {
-      window.emplace_back(s.time_s, dt);
+      window.push_back({s.time_s, dt, s.clearance});
       window_free_s += dt;
     }
-    while (!window.empty() && window.front().first <= s.time_s - criteria.freeze_window_s) {
-      window_free_s -= window.front().second;
+    while (!window.empty() && window.front().time_s <= s.time_s - criteria.freeze_window_s) {
+      window_free_s -= window.front().interval_s;
       window.pop_front();
     }
     if (!in_freeze && window_free_s >= criteria.freeze_duration_s - 1e-9) {
+      // The freeze began with the window's first free sample, and its clearance counts from
+      // there: every free-stall sample of a freeze in free space is 0.3 m from everything.
       in_freeze = true;
-      freeze_start_s = window.front().first - window.front().second;
-      freeze_min_clearance = s.clearance;
+      freeze_start_s = window.front().time_s - window.front().interval_s;
+      freeze_min_clearance = std::numeric_limits<double>::infinity();
+      for (const FreeSample& f : window) {
+        freeze_min_clearance = std::min(freeze_min_clearance, f.clearance);
+      }
     }
     if (in_freeze) {
       if (free_stall) freeze_min_clearance = std::min(freeze_min_clearance, s.clearance);

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "iwander_cbmpc/sim/stall_analysis.h"
@@ -134,6 +136,29 @@ TEST(StallAnalysis, TheFreezeNeedsOneSecondOfFreeStallInTwo) {
       series(empty, WorldPose::Zero(), Wrench(20, 0, 0), 8.0,
              [](int i) { return i >= 60 && i < 240; }));
   EXPECT_EQ(twice.freezes, 2);
+}
+
+TEST(StallAnalysis, AFreezeIsInFreeSpaceOnlyIfAllOfItIsFarFromEverything) {
+  // 0.5 s at rest 2 cm beside a wall, then 2.5 s at rest in the open (the pose jumps: a
+  // hand-built series), always pushed forward, always free. The freeze is found at 1 s, in the
+  // open, but began beside the wall: it is a freeze at an obstacle, at 2 cm.
+  World w;
+  w.addWall(Point2(-3.0, 0.42), Point2(3.0, 0.42));
+  std::vector<TrialSample> samples = series(w, WorldPose::Zero(), Wrench(20, 0, 0), 0.5);
+  const std::vector<TrialSample> open =
+      series(w, WorldPose(0.0, -2.0, 0.0), Wrench(20, 0, 0), 2.5);
+  for (std::size_t i = 1; i < open.size(); ++i) {
+    TrialSample s = open[i];
+    s.time_s += 0.5;
+    samples.push_back(s);
+  }
+  const StallReport r = analyseStalls(w, CbmpcSettings(), samples);
+  EXPECT_EQ(r.freezes, 1);
+  EXPECT_EQ(r.free_space_freezes, 0);
+  EXPECT_NEAR(r.longest_freeze_clearance, 0.02, 1e-6);
+  // The open part alone is a freeze in free space.
+  const StallReport alone = analyseStalls(w, CbmpcSettings(), open);
+  EXPECT_EQ(alone.free_space_freezes, 1);
 }
 
 TEST(StallAnalysis, InvalidCriteriaAreRejected) {
