@@ -37,7 +37,9 @@ iwander_gtest(sim test_stall_analysis iwander_cbmpc_sim)
 add_test(NAME test_campaign_50
   COMMAND $<TARGET_FILE:cbmpc_campaign> --episodes 50 --jobs 2 --seed 1 --max-solve-time 2
           --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
-set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 600)
+# 80-90 s in the plain build, 342 s under ASan + UBSan (with the stall analysis and the path
+# search of unreached episodes) on the 2-core VM: the timeout leaves room for a slower machine.
+set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 900)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
 iwander_gtest(perception test_scan_fusion iwander_cbmpc_perception)
