@@ -31,25 +31,13 @@
 #include <string_view>
 #include <vector>
 
+#define IWANDER_FUZZ_HARNESS "fuzz_capi"
+#include "fuzz_check.h"
 #include "iwander_cbmpc/cbmpc.h"
 
 namespace {
 
-#define FUZZ_CHECK(cond, ...)                                             \
-  do {                                                                    \
-    if (!(cond)) {                                                        \
-      std::fprintf(stderr, "fuzz_capi: check failed: %s: ", #cond);       \
-      std::fprintf(stderr, __VA_ARGS__);                                  \
-      std::fprintf(stderr, "\n");                                         \
-      std::abort();                                                       \
-    }                                                                     \
-  } while (0)
-
-// IWANDER_FUZZ_VERBOSE=1 prints each call (for reproducing and for checking the seeds).
-bool verbose() {
-  static const bool on = std::getenv("IWANDER_FUZZ_VERBOSE") != nullptr;
-  return on;
-}
+using iwander_cbmpc::fuzz::verbose;
 
 constexpr int kMaxHorizon = 40;
 constexpr int kMaxObstacles = 64;

@@ -51,6 +51,8 @@
 #include <string>
 #include <utility>
 
+#define IWANDER_FUZZ_HARNESS "fuzz_ros_inputs"
+#include "fuzz_check.h"
 #include "conversions.h"
 #include "iwander_cbmpc/core/braking.h"
 #include "iwander_cbmpc/core/cbmpc_controller.h"
@@ -63,21 +65,7 @@ namespace {
 
 using namespace iwander_cbmpc;
 
-#define FUZZ_CHECK(cond, ...)                                                   \
-  do {                                                                          \
-    if (!(cond)) {                                                              \
-      std::fprintf(stderr, "fuzz_ros_inputs: check failed: %s: ", #cond);       \
-      std::fprintf(stderr, __VA_ARGS__);                                        \
-      std::fprintf(stderr, "\n");                                               \
-      std::abort();                                                             \
-    }                                                                           \
-  } while (0)
-
-// IWANDER_FUZZ_VERBOSE=1 prints each period (for reproducing and for checking the seeds).
-bool verbose() {
-  static const bool on = std::getenv("IWANDER_FUZZ_VERBOSE") != nullptr;
-  return on;
-}
+using fuzz::verbose;
 
 // Solve budget of the harness [s] (the node: 0.05 s). Under ASan + UBSan a full solve with 20
 // points takes 4-13 ms; with this budget most such steps run out of time and keep the last

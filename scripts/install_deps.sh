@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages this package needs, only those that are missing.
 # Runs as root (or with sudo available); `apt-get update` runs once, only if something is missing.
+#   install_deps.sh [PACKAGE ...]   also the packages given (e.g. run_fuzz.sh's clang toolchain)
 set -euo pipefail
 
 PACKAGES=(
@@ -17,6 +18,7 @@ PACKAGES=(
   python3-tf2-ros
   # the protocol analysis (issue 5), under Debian's /usr/bin/python3
   python3-scipy python3-matplotlib python3-statsmodels python3-pandas
+  "$@"
 )
 
 missing=()

@@ -58,22 +58,7 @@ for h in "${harnesses[@]}"; do
 done
 
 # ---- dependencies: the project's, then clang + libFuzzer (+ llvm-symbolizer) -----------------
-"$root/scripts/install_deps.sh"
-FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev libfuzzer-14-dev llvm-14)
-missing=()
-for p in "${FUZZ_PACKAGES[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  echo "run_fuzz: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+"$root/scripts/install_deps.sh" clang-14 libclang-rt-14-dev libfuzzer-14-dev llvm-14
 
 # ---- build ----------------------------------------------------------------------------------
 build="$root/build-fuzz"
