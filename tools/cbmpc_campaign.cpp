@@ -146,18 +146,23 @@ int main(int argc, char** argv) {
               settings.timeout_s);
   std::fflush(stdout);
   const std::size_t every = std::max<std::size_t>(1, 2 * settings.episodes / 20);
-  const std::vector<EpisodeOutcome> outcomes =
-      runCampaign(settings, [&](std::size_t done, std::size_t total, const TrialSummary& s) {
-        if (done % every == 0 || done == total || s.collisions > 0) {
-          const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                            started).count();
-          std::printf("[%zu/%zu] %.0f s  %s %s%s\n", done, total, wall, s.id.c_str(),
-                      s.reached_goal ? "reached" : "not reached",
-                      s.collisions > 0 ? (" COLLISION x" + std::to_string(s.collisions)).c_str()
-                                       : "");
-          std::fflush(stdout);
-        }
-      }, write_trace);
+  std::vector<EpisodeOutcome> outcomes;
+  try {
+    outcomes =
+        runCampaign(settings, [&](std::size_t done, std::size_t total, const TrialSummary& s) {
+          if (done % every == 0 || done == total || s.collisions > 0) {
+            const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                              started).count();
+            std::printf("[%zu/%zu] %.0f s  %s %s%s\n", done, total, wall, s.id.c_str(),
+                        s.reached_goal ? "reached" : "not reached",
+                        s.collisions > 0 ? (" COLLISION x" + std::to_string(s.collisions)).c_str()
+                                         : "");
+            std::fflush(stdout);
+          }
+        }, write_trace);
+  } catch (const std::invalid_argument& e) {
+    return usage(e.what());
+  }
 
   Tally cbmpc, admittance;
   std::map<std::string, std::pair<Tally, Tally>> by_kind;
@@ -177,7 +182,8 @@ int main(int argc, char** argv) {
     printTally("admittance", pair.second);
   }
   for (const EpisodeOutcome& o : outcomes) {
-    if (o.cbmpc_stalls.freezes > 0 || o.cbmpc.collisions > 0 || o.cbmpc_unreached == kUnreachedMoving) {
+    if (o.cbmpc_stalls.freezes > 0 || o.cbmpc.collisions > 0 ||
+        o.cbmpc_unreached == kUnreachedMoving) {
       std::printf(
           "look at: %s (%s), cbmpc %s (%s), %d collisions, %d freezes (%d in free space; "
           "longest %.2f s from t = %.2f s at %.3f m), %.2f m from B, last fallback: %s\n",
@@ -218,6 +224,7 @@ int main(int argc, char** argv) {
   const bool safe = cbmpc.collisions == 0 && cbmpc.penetrated == 0 && cbmpc.errors == 0 &&
                     cbmpc.free_space_freezes == 0;
   std::printf("%s\n", safe ? "CB-MPC: no collision, no penetration, no freeze in free space"
-                           : "CB-MPC: COLLISION, PENETRATION, FREEZE IN FREE SPACE OR ERROR (see above)");
+                           : "CB-MPC: COLLISION, PENETRATION, FREEZE IN FREE SPACE OR ERROR "
+                             "(see above)");
   return safe ? 0 : 1;
 }

@@ -142,9 +142,9 @@ WorldFile drawWorld(Random& r, WorldKind kind) {
 // The user pushed for less than this share of the last 5 s: the user stopped, not the walker.
 constexpr double kStoppedPushFraction = 0.5;
 
-// Whether the walker's footprint can get from A to B in episode `e` at all.
-bool pathExists(const CampaignEpisode& e) {
-  const CbmpcSettings controller;
+// Whether the walker's footprint can get from A to B in episode `e` at all, keeping the
+// controller's safety margin.
+bool pathExists(const CampaignEpisode& e, const CbmpcSettings& controller) {
   return footprintPathExists(e.world.world, e.world.start, e.world.goal, controller.footprint,
                              controller.ocp.safety_margin);
 }
@@ -268,6 +268,11 @@ std::vector<EpisodeOutcome> runCampaign(const CampaignSettings& settings,
   std::vector<EpisodeOutcome> out(indices.size());
   WorldLibrary worlds;
   std::vector<PlannedTrial> trials;
+  std::vector<int> sorted = indices;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    throw std::invalid_argument("campaign: an episode is listed twice");
+  }
   for (std::size_t k = 0; k < indices.size(); ++k) {
     if (indices[k] < 1) throw std::invalid_argument("campaign: episode indices start at 1");
     EpisodeOutcome& o = out[k];
@@ -312,7 +317,7 @@ std::vector<EpisodeOutcome> runCampaign(const CampaignSettings& settings,
         searched = path[k] != 0;
       }
       if (!searched) {
-        const int found = pathExists(out[k].episode) ? 1 : 2;
+        const int found = pathExists(out[k].episode, trial.settings.cbmpc) ? 1 : 2;
         std::lock_guard<std::mutex> lock(path_mutex);
         path[k] = found;
       }

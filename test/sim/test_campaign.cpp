@@ -94,15 +94,17 @@ TEST(Campaign, FootprintPathAroundAWallAndThroughADoor) {
     d.addWall(Point2(3.0, 0.5 * width), Point2(3.0, 3.5), 0.1);
     return d;
   };
-  EXPECT_TRUE(footprintPathExists(door(0.85), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
-  EXPECT_FALSE(footprintPathExists(door(0.81), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
-  EXPECT_FALSE(footprintPathExists(door(0.75), WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+  const WorldPose a(0, 2, 0);
+  const Point2 b(4.5, 0);
+  EXPECT_TRUE(footprintPathExists(door(0.85), a, b, walker, kMargin));
+  EXPECT_FALSE(footprintPathExists(door(0.81), a, b, walker, kMargin));
+  EXPECT_FALSE(footprintPathExists(door(0.75), a, b, walker, kMargin));
   // The same 0.85 m door behind a slot 0.9 m deep (a second wall 0.9 m before it): the walker
   // cannot line up with the door, 0.9 m long and 1.2 m across its diagonal. A disc of the
   // walker's width (0.8 m) would pass; the footprint search does not.
   World slot = door(0.85);
   slot.addWall(Point2(2.0, -1.0), Point2(2.0, 1.0), 0.1);  // x = 1.95 .. 2.05: 0.9 m to 2.95
-  EXPECT_FALSE(footprintPathExists(slot, WorldPose(0, 2, 0), Point2(4.5, 0), walker, kMargin));
+  EXPECT_FALSE(footprintPathExists(slot, a, b, walker, kMargin));
 }
 
 TEST(Campaign, FootprintPathTurnsTheWalkerWhereItMust) {
@@ -118,6 +120,15 @@ TEST(Campaign, FootprintPathTurnsTheWalkerWhereItMust) {
   // Already turned, one heading is enough.
   EXPECT_TRUE(footprintPathExists(w, WorldPose(0, 0, 1.5707963267948966), Point2(0, 2.7), walker,
                                   0.01, 0.05, 1));
+}
+
+TEST(Campaign, RunRejectsAnEpisodeListedTwiceOrBelowOne) {
+  CampaignSettings twice;
+  twice.only = {3, 5, 3};
+  EXPECT_THROW(runCampaign(twice), std::invalid_argument);
+  CampaignSettings zero;
+  zero.only = {0};
+  EXPECT_THROW(runCampaign(zero), std::invalid_argument);
 }
 
 TEST(Campaign, FootprintPathRejectsBadArguments) {

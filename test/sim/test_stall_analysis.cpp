@@ -20,9 +20,9 @@ constexpr double kDt = 0.025;  // 40 Hz, as the simulator records
 
 // `seconds` of 40 Hz samples of a walker at `pose` pushed with `wrench`; `moving(i)` makes
 // sample i move at 0.3 m/s instead of resting. The clearance is the world's, exactly.
-std::vector<TrialSample> series(const World& world, const WorldPose& pose, const Wrench& wrench,
-                                double seconds,
-                                const std::function<bool(int)>& moving = [](int) { return false; }) {
+std::vector<TrialSample> series(
+    const World& world, const WorldPose& pose, const Wrench& wrench, double seconds,
+    const std::function<bool(int)>& moving = [](int) { return false; }) {
   std::vector<TrialSample> out;
   const int n = static_cast<int>(seconds / kDt + 0.5);
   for (int i = 0; i <= n; ++i) {
@@ -39,8 +39,8 @@ std::vector<TrialSample> series(const World& world, const WorldPose& pose, const
 
 TEST(StallAnalysis, APushIntoOpenSpaceThatDoesNotMoveTheWalkerIsAFreezeInFreeSpace) {
   const World empty;
-  const StallReport r =
-      analyseStalls(empty, CbmpcSettings(), series(empty, WorldPose::Zero(), Wrench(20, 0, 0), 3.0));
+  const auto samples = series(empty, WorldPose::Zero(), Wrench(20, 0, 0), 3.0);
+  const StallReport r = analyseStalls(empty, CbmpcSettings(), samples);
   EXPECT_NEAR(r.stalled_s, 3.0, 1e-9);
   EXPECT_NEAR(r.free_s, 3.0, 1e-9);
   EXPECT_EQ(r.held_s, 0.0);

@@ -87,8 +87,8 @@ constexpr const char* kUnreachedMoving = "moving at timeout";
 struct CampaignSettings {
   std::uint64_t seed = 1;
   int episodes = 50;
-  /// When not empty: run exactly these episode indices (1-based, e.g. to look at one again)
-  /// instead of 1 .. episodes.
+  /// When not empty: run exactly these episode indices (1-based, each once, e.g. to look at
+  /// one again) instead of 1 .. episodes; runCampaign throws std::invalid_argument otherwise.
   std::vector<int> only;
   int jobs = 2;
   double timeout_s = 90.0;

@@ -50,7 +50,8 @@ struct StallCriteria {
   double bound_tolerance = 0.005;  ///< held: the reference breaks the CBF bound by this [m]
   double freeze_duration_s = 1.0;  ///< this much free stall ... [s]
   double freeze_window_s = 2.0;    ///< ... within this window is a freeze [s]
-  double free_space_clearance = kGuardDistance;  ///< a freeze this far from all is in free space [m]
+  /// A freeze at least this far from everything is in free space [m].
+  double free_space_clearance = kGuardDistance;
 };
 
 struct StallReport {
