@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(iwander_cbmpc VERSION 0.1.0 LANGUAGES C CXX)
+project(iwander_cbmpc VERSION 0.2.0 LANGUAGES C CXX)
 
 # Plain CMake on Debian 12's own ROS 1 packages: no catkin. ROS is linked through pkg-config
 # only (see shared/ROS-NOTES.md: find_package of ROS configs drags catkin in).

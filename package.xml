@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <package format="3">
   <name>iwander_cbmpc</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>
     Safety-constrained MPC for the I-WANDER omnidirectional trunk-support walker: an admittance
     reference from the user's wrench, tracked by an MPC whose control barrier functions on the

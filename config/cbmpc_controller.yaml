@@ -31,6 +31,8 @@ lidar_rear_left_frame: lidar_rear_left
 #   slack_weight_quadratic: 10000.0  # rho_2
 #   max_obstacles: 20             # N_obs points handed to the OCP, 0 .. 1000
 #   safety_margin: 0.01           # distance kept from every point [m] (not in the paper)
+#   row_face: largest_row         # face a row imposes beyond a corner; largest_value: the paper's
+#   corner_face_margin: 0.02      # the smaller face needs floor + this [m] (not in the paper)
 # solver:
 #   max_solve_time_s: 0.05        # budget per step [s]; the last feasible plan or braking beyond
 #   feasibility_tolerance: 1.0e-6 # exact re-check of every CBF row [m/s]

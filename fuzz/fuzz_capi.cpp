@@ -134,7 +134,7 @@ void overrideSettings(Reader& in, cbmpc_settings& s) {
     if (mask & (1u << bit)) v = in.integer(v);
     ++bit;
   };
-  // Every field of cbmpc_settings, in declaration order (26 fields).
+  // Every field of cbmpc_settings, in declaration order (28 fields).
   vec(s.admittance_mass);
   vec(s.admittance_damping);
   num(s.footprint_half_length);
@@ -150,6 +150,8 @@ void overrideSettings(Reader& in, cbmpc_settings& s) {
   num(s.slack_weight_quadratic);
   integer(s.max_obstacles);
   num(s.safety_margin);
+  integer(s.row_face);
+  num(s.corner_face_margin);
   num(s.inner_constraint_tolerance);
   num(s.constraint_backoff);
   num(s.feasibility_tolerance);

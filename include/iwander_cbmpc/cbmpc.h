@@ -37,7 +37,7 @@ extern "C" {
 
 /** Version of this header; cbmpc_version() reports the library's. */
 #define CBMPC_VERSION_MAJOR 0
-#define CBMPC_VERSION_MINOR 1
+#define CBMPC_VERSION_MINOR 2
 #define CBMPC_VERSION_PATCH 0
 
 typedef struct cbmpc_controller cbmpc_controller;
@@ -78,7 +78,9 @@ typedef enum cbmpc_status {
   CBMPC_ERROR_INVALID_BRAKING_DECELERATION = 42,
   CBMPC_ERROR_INVALID_BRAKING_JERK = 43,
   CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF = 44,
-  CBMPC_ERROR_INVALID_SAFETY_MARGIN = 45
+  CBMPC_ERROR_INVALID_SAFETY_MARGIN = 45,
+  CBMPC_ERROR_INVALID_ROW_FACE = 46,
+  CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN = 47
 } cbmpc_status;
 
 /** What the step commanded. */
@@ -115,6 +117,12 @@ typedef struct cbmpc_settings {
   int max_obstacles;                /**< N_obs, 0..1000 (20) */
   double safety_margin;             /**< distance kept from every point by cbmpc_step [m], >= 0 (0.01);
                                          cbmpc_solve_problem uses the exact problem (0) */
+  int row_face;                     /**< face a CBF row imposes beyond a footprint corner in
+                                         cbmpc_step: 0 the larger face value (paper Eq. 12b),
+                                         1 the separating face with the larger row (1);
+                                         cbmpc_solve_problem uses the paper's (0) */
+  double corner_face_margin;        /**< with row_face 1, the smaller face must separate the
+                                         point by floor + this [m], >= 0 (0.02) */
   double inner_constraint_tolerance; /**< NLopt row tolerance [m/s], > 0 (1e-8) */
   double constraint_backoff;        /**< SLSQP imposes rows >= this [m/s], 0..0.1 (1e-7) */
   double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */

@@ -60,6 +60,9 @@ CbmpcSettings toCore(const cbmpc_settings& s) {
   c.ocp.slack_weight_quadratic = s.slack_weight_quadratic;
   c.ocp.max_obstacles = s.max_obstacles;
   c.ocp.safety_margin = s.safety_margin;
+  // An out-of-range code stays out of range, for validate() to name.
+  c.ocp.row_face = static_cast<iwander_cbmpc::RowFace>(s.row_face);
+  c.ocp.corner_face_margin = s.corner_face_margin;
   c.solver.inner_constraint_tolerance = s.inner_constraint_tolerance;
   c.solver.constraint_backoff = s.constraint_backoff;
   c.solver.feasibility_tolerance = s.feasibility_tolerance;
@@ -99,6 +102,8 @@ const FieldEntry kFields[] = {
      CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC},
     {"ocp.max_obstacles", "max_obstacles", CBMPC_ERROR_INVALID_MAX_OBSTACLES},
     {"ocp.safety_margin", "safety_margin", CBMPC_ERROR_INVALID_SAFETY_MARGIN},
+    {"ocp.row_face", "row_face", CBMPC_ERROR_INVALID_ROW_FACE},
+    {"ocp.corner_face_margin", "corner_face_margin", CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN},
     {"solver.inner_constraint_tolerance", "inner_constraint_tolerance",
      CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE},
     {"solver.constraint_backoff", "constraint_backoff", CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF},
@@ -260,6 +265,8 @@ const char* cbmpc_status_string(cbmpc_status status) {
     case CBMPC_ERROR_INVALID_BRAKING_JERK: return "invalid braking_jerk";
     case CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF: return "invalid constraint_backoff";
     case CBMPC_ERROR_INVALID_SAFETY_MARGIN: return "invalid safety_margin";
+    case CBMPC_ERROR_INVALID_ROW_FACE: return "invalid row_face";
+    case CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN: return "invalid corner_face_margin";
   }
   return "unknown status";
 }
@@ -303,6 +310,8 @@ cbmpc_status cbmpc_default_settings(cbmpc_settings* s) {
   s->slack_weight_quadratic = c.ocp.slack_weight_quadratic;
   s->max_obstacles = c.ocp.max_obstacles;
   s->safety_margin = c.ocp.safety_margin;
+  s->row_face = static_cast<int>(c.ocp.row_face);
+  s->corner_face_margin = c.ocp.corner_face_margin;
   s->inner_constraint_tolerance = c.solver.inner_constraint_tolerance;
   s->constraint_backoff = c.solver.constraint_backoff;
   s->feasibility_tolerance = c.solver.feasibility_tolerance;

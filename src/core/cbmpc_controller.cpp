@@ -143,6 +143,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     data_.previous_input = previous_input_;
     data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
+    data_.row_face = settings_.ocp.row_face;
     // Every point is kept at the safety margin; one already closer (or inside the footprint)
     // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
@@ -316,7 +317,13 @@ void CbmpcController::fillGeometry() {
     if (cbf.barrier(p) < 0.0) ++result_.intrusions;
     for (int k = 0; k < n; ++k) {
       const Point2 o = FootprintCbf::bodyFramePoint(result_.predicted[k], p);
-      result_.active_faces[static_cast<std::size_t>(k) * points + i] = cbf.activeFace(o);
+      // The face the plan's row imposes; the largest face where there is no plan (braking).
+      const bool planned = static_cast<std::size_t>(k) < result_.plan.size();
+      result_.active_faces[static_cast<std::size_t>(k) * points + i] =
+          planned ? cbf.rowFace(result_.predicted[k], result_.plan[k], p,
+                                settings_.ocp.cbf_rate, data_.floorOf(i), data_.row_face,
+                                settings_.ocp.corner_face_margin)
+                  : cbf.activeFace(o);
       result_.min_predicted_barrier = std::min(result_.min_predicted_barrier, cbf.barrier(o));
     }
   }

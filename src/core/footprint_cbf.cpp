@@ -82,6 +82,29 @@ double FootprintCbf::row(const State& x, const Input& u, const Point2& p, int fa
   return faceRate(o, u, face) + gamma * (h - h_floor);
 }
 
+int FootprintCbf::rowFace(const State& x, const Input& u, const Point2& p, double gamma,
+                          double h_floor, RowFace rule, double corner_margin) const {
+  const Point2 o = bodyFramePoint(x, p);
+  const auto h = faceValues(o);
+  int largest_value = 0;
+  for (int j = 1; j < kFaceCount; ++j) {
+    if (h[j] > h[largest_value]) largest_value = j;  // strict: ties keep the lowest index
+  }
+  if (rule == RowFace::kLargestValue) return largest_value;
+  // For an outside point at most two faces qualify, the two of the corner it lies beyond.
+  int best = -1;
+  double best_row = 0.0;
+  for (int j = 0; j < kFaceCount; ++j) {
+    if (!(h[j] >= h_floor + (j == largest_value ? 0.0 : corner_margin))) continue;
+    const double r = faceRate(o, u, j) + gamma * (h[j] - h_floor);
+    if (best < 0 || r > best_row) {
+      best = j;
+      best_row = r;
+    }
+  }
+  return best < 0 ? largest_value : best;
+}
+
 void FootprintCbf::rowGradient(const State& x, const Input& u, const Point2& p, int face,
                                double gamma, Eigen::Vector3d& d_state,
                                Eigen::Vector3d& d_input) const {

@@ -122,6 +122,12 @@ double OcpModel::row(const Rollout& r, const InputSequence& u, int k, const Poin
   return cbf_.row(r.states[k], u[k], p, face, ocp_.cbf_rate, h_floor);
 }
 
+int OcpModel::rowFace(const OcpData& data, const Rollout& r, const InputSequence& u, int k,
+                      std::size_t i) const {
+  return cbf_.rowFace(r.states[k], u[k], data.obstacles[i], ocp_.cbf_rate, data.floorOf(i),
+                      data.row_face, ocp_.corner_face_margin);
+}
+
 void OcpModel::rowGradient(const Rollout& r, const InputSequence& u, int k, const Point2& p,
                            int face, double h_floor, InputSequence& grad) const {
   (void)h_floor;  // the floor shifts the row, not its slope
@@ -154,7 +160,7 @@ double OcpModel::maxViolation(const OcpData& data, const InputSequence& u,
     worst = std::max(worst, -s);
     for (std::size_t i = 0; i < data.obstacles.size(); ++i) {
       const Point2& p = data.obstacles[i];
-      const int face = cbf_.activeFace(FootprintCbf::bodyFramePoint(r.states[k], p));
+      const int face = rowFace(data, r, u, k, i);
       worst = std::max(worst, -(row(r, u, k, p, face, data.floorOf(i)) + s));
     }
   }

@@ -45,6 +45,24 @@ void checkAdmittance(Checker& c, const std::string& prefix, const AdmittanceSett
 
 }  // namespace
 
+const char* toString(RowFace rule) {
+  switch (rule) {
+    case RowFace::kLargestValue: return "largest_value";
+    case RowFace::kLargestRow: return "largest_row";
+  }
+  return "unknown";
+}
+
+bool parseRowFace(const std::string& text, RowFace& rule) {
+  for (RowFace r : {RowFace::kLargestValue, RowFace::kLargestRow}) {
+    if (text == toString(r)) {
+      rule = r;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::vector<SettingsViolation> CbmpcSettings::validate() const {
   std::vector<SettingsViolation> out;
   Checker c(out);
@@ -63,6 +81,11 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
   c.positive("ocp.slack_weight_quadratic", ocp.slack_weight_quadratic, "");
   c.intRange("ocp.max_obstacles", ocp.max_obstacles, 0, 1000);
   c.nonNegative("ocp.safety_margin", ocp.safety_margin, "[m]");
+  if (ocp.row_face != RowFace::kLargestValue && ocp.row_face != RowFace::kLargestRow) {
+    c.add("ocp.row_face", static_cast<int>(ocp.row_face),
+          "must be 0 (largest_value) or 1 (largest_row)");
+  }
+  c.nonNegative("ocp.corner_face_margin", ocp.corner_face_margin, "[m]");
   c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
   c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");
   c.nonNegative("solver.constraint_backoff", solver.constraint_backoff, "[m/s]");

@@ -8,9 +8,10 @@
 //    theta = 0). SLSQP starts its BFGS from the identity, which is then nearly exact.
 // 2. Checked working set. Only CBF rows close to binding at the warm start enter the first
 //    SLSQP run. After every run all N x N_obs rows are evaluated under the exact definition
-//    (face = argmax at the predicted state); violated rows join and SLSQP runs again.
+//    (face = the one OcpData::row_face names at the predicted state and plan); violated rows
+//    join and SLSQP runs again.
 // 3. Frozen faces. Inside one run each working row keeps its face, so the inner problem is
-//    smooth. A row whose argmax face changed is re-faced only if it matters (it was binding or
+//    smooth. A row whose exact face changed is re-faced only if it matters (it was binding or
 //    is now violated); a row that flips back to a face it had before keeps both faces, which
 //    bounds the cycling.
 // 4. Input bounds enter the working set only when an input comes near its limit.
@@ -367,6 +368,11 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // ---- working set ------------------------------------------------------------------------
+  // The face the exact problem imposes on point i at step k of plan u (OcpData::row_face).
+  int rowFace(const Rollout& r, const InputSequence& u, int k, int i) const {
+    return model_.rowFace(*data_, r, u, k, static_cast<std::size_t>(i));
+  }
+
   std::size_t cell(int k, int point) const {
     return static_cast<std::size_t>(k) * max_points_ + point;
   }
@@ -377,11 +383,10 @@ class SlsqpOcpSolver final : public OcpSolver {
     std::fill(forced_.begin(), forced_.end(), 0);
     bound_rows_.clear();
     model_.computeRollout(inputs_, rollout_);
-    const FootprintCbf& cbf = model_.cbf();
     for (int k = 0; k < n_; ++k) {
       for (int i = 0; i < points; ++i) {
         const Point2& p = data_->obstacles[i];
-        const int face = cbf.activeFace(FootprintCbf::bodyFramePoint(rollout_.states[k], p));
+        const int face = rowFace(rollout_, inputs_, k, i);
         const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i));
         if (r < settings_.working_set_margin) {
           face_mask_[cell(k, i)] = static_cast<std::uint8_t>(1u << face);
@@ -533,7 +538,6 @@ class SlsqpOcpSolver final : public OcpSolver {
     const int points = static_cast<int>(data_->obstacles.size());
     const double check_tol = 0.1 * settings_.feasibility_tolerance;
     const double binding_tol = settings_.feasibility_tolerance;
-    const FootprintCbf& cbf = model_.cbf();
     sol.status = SolveStatus::kNumericalFailure;
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       if (timeUp()) {
@@ -569,10 +573,9 @@ class SlsqpOcpSolver final : public OcpSolver {
       // them one solve at a time costs a full SLSQP run each.
       std::fill(point_violated_.begin(), point_violated_.end(), 0);
       for (int k = 0; k < n_; ++k) {
-        const State& x = rollout_.states[k];
         for (int i = 0; i < points; ++i) {
           const Point2& p = data_->obstacles[i];
-          const int face = cbf.activeFace(FootprintCbf::bodyFramePoint(x, p));
+          const int face = rowFace(rollout_, inputs_, k, i);
           const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i)) + slack_[k];
           cell_face_[cell(k, i)] = static_cast<std::uint8_t>(face);
           cell_value_[cell(k, i)] = r;
@@ -591,8 +594,7 @@ class SlsqpOcpSolver final : public OcpSolver {
           std::uint8_t& history = face_history_[cell(k, i)];
           if (mask == 0) {
             if (r < -check_tol || (point_violated_[i] && r < settings_.working_set_margin)) {
-              const int anchor_face = cbf.activeFace(
-                  FootprintCbf::bodyFramePoint(anchor_rollout_.states[k], p));
+              const int anchor_face = rowFace(anchor_rollout_, anchor_, k, i);
               mask = static_cast<std::uint8_t>(1u << anchor_face);
               history = mask;
               changed = true;
@@ -607,7 +609,7 @@ class SlsqpOcpSolver final : public OcpSolver {
             }
             continue;
           }
-          // The argmax face left the frozen one(s): re-face only if it matters.
+          // The exact face left the frozen one(s): re-face only if it matters.
           double frozen = std::numeric_limits<double>::infinity();
           for (int j = 0; j < kFaceCount; ++j) {
             if (mask & (1u << j)) {
@@ -709,7 +711,7 @@ class SlsqpOcpSolver final : public OcpSolver {
         const Point2& p = data_->obstacles[i];
         const Point2 body = FootprintCbf::bodyFramePoint(rollout_.states[k], p);
         if (!(cbf.barrier(body) > 0.0)) continue;
-        const int face = cbf.activeFace(body);
+        const int face = rowFace(rollout_, inputs_, k, i);
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
         std::uint8_t& mask = face_mask_[cell(k, i)];
         if (mask != 0) {
@@ -728,7 +730,8 @@ class SlsqpOcpSolver final : public OcpSolver {
     return changed;
   }
 
-  // Every working cell takes the face its point has at rest (x_k = 0 for all k).
+  // Every working cell takes the face its point has at rest (x_k = 0 for all k). At rest every
+  // row is gamma (h_j - h_floor), so both RowFace rules pick the largest face there.
   void refaceAtRest(int points) {
     const FootprintCbf& cbf = model_.cbf();
     for (int i = 0; i < points; ++i) {
@@ -869,7 +872,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<int> hull_;
   std::vector<int> kept_;
   std::vector<double> cell_value_;        // per (k, point): exact row at the last plan
-  std::vector<std::uint8_t> cell_face_;   // per (k, point): argmax face at the last plan
+  std::vector<std::uint8_t> cell_face_;   // per (k, point): exact face at the last plan
   std::vector<std::uint8_t> point_violated_;
   std::vector<std::uint8_t> forced_;  // per (k, point): enters SLSQP whatever the pruning says
   std::vector<int> stale_cells_;  // working cells whose face changed but did not matter

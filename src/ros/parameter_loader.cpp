@@ -140,6 +140,18 @@ std::vector<Entry> table() {
       intEntry("ocp/max_obstacles", [](NodeConfig& c) -> int& { return c.cbmpc.ocp.max_obstacles; }),
       doubleEntry("ocp/safety_margin",
                   [](NodeConfig& c) -> double& { return c.cbmpc.ocp.safety_margin; }),
+      {"ocp/row_face",
+       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+         if (v.getType() != XmlRpcValue::TypeString ||
+             !parseRowFace(static_cast<std::string>(XmlRpcValue(v)), c.cbmpc.ocp.row_face)) {
+           why = "expected \"largest_row\" or \"largest_value\"";
+           return false;
+         }
+         return true;
+       },
+       [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.row_face)); }},
+      doubleEntry("ocp/corner_face_margin",
+                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.corner_face_margin; }),
       doubleEntry("solver/max_solve_time_s",
                   [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
       doubleEntry("solver/feasibility_tolerance",

@@ -136,6 +136,8 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_scalar("slack_weight_quadratic", s->slack_weight_quadratic, 1e4) ||
          check_scalar("max_obstacles", s->max_obstacles, 20) ||
          check_scalar("safety_margin", s->safety_margin, 0.01) ||
+         check_scalar("row_face", s->row_face, 1) ||
+         check_scalar("corner_face_margin", s->corner_face_margin, 0.02) ||
          check_scalar("inner_constraint_tolerance", s->inner_constraint_tolerance, 1e-8) ||
          check_scalar("constraint_backoff", s->constraint_backoff, 1e-7) ||
          check_scalar("feasibility_tolerance", s->feasibility_tolerance, 1e-6) ||

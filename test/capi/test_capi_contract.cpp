@@ -149,6 +149,9 @@ const std::vector<Field>& fields() {
                          CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC),
       CBMPC_INT_FIELD(max_obstacles, 0, 1000, CBMPC_ERROR_INVALID_MAX_OBSTACLES),
       CBMPC_DOUBLE_FIELD(safety_margin, 1, kNonNegative, CBMPC_ERROR_INVALID_SAFETY_MARGIN),
+      CBMPC_INT_FIELD(row_face, 0, 1, CBMPC_ERROR_INVALID_ROW_FACE),
+      CBMPC_DOUBLE_FIELD(corner_face_margin, 1, kNonNegative,
+                         CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN),
       CBMPC_DOUBLE_FIELD(inner_constraint_tolerance, 1, kPositive,
                          CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE),
       CBMPC_DOUBLE_FIELD(constraint_backoff, 1, kNonNegative,
@@ -259,7 +262,7 @@ TEST(CapiSettingsLayout, FieldTableCoversTheWholeStruct) {
   }
   EXPECT_EQ(sizeof(cbmpc_settings), (end + alignof(double) - 1) / alignof(double) * alignof(double))
       << "fields after the last one in the table";
-  EXPECT_EQ(fields().size(), 26u);
+  EXPECT_EQ(fields().size(), 28u);
 }
 
 TEST(CapiDefaults, OverwriteEveryFieldOfASentinelFilledStruct) {

@@ -49,6 +49,8 @@ class Settings(ctypes.Structure):
         ("slack_weight_quadratic", ctypes.c_double),
         ("max_obstacles", ctypes.c_int),
         ("safety_margin", ctypes.c_double),
+        ("row_face", ctypes.c_int),
+        ("corner_face_margin", ctypes.c_double),
         ("inner_constraint_tolerance", ctypes.c_double),
         ("constraint_backoff", ctypes.c_double),
         ("feasibility_tolerance", ctypes.c_double),

@@ -12,6 +12,7 @@
 #include "iwander_cbmpc/core/admittance_reference.h"
 #include "iwander_cbmpc/core/braking.h"
 #include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/kinematics.h"
 
 namespace {
 
@@ -334,6 +335,140 @@ TEST(CbmpcController, OutOfTimeUsesTheLastExactlyFeasiblePlan) {
   const StepResult& braked = c.solve(data, reckless);
   EXPECT_EQ(braked.outcome, StepOutcome::kFallback);
   EXPECT_EQ(braked.reason, FallbackReason::kTimeLimit);
+}
+
+}  // namespace
+
+namespace {
+
+// A wall on the left, parallel to the walker, 4 cm from its left face: world points every
+// 10 cm along y = b + 0.04, x = a + 0.01 + 0.1 i.
+PointList wallOnTheLeft() {
+  PointList wall;
+  for (int i = -30; i <= 60; ++i) wall.emplace_back(0.46 + 0.1 * i, 0.44);
+  return wall;
+}
+
+// The N_obs points of `world` nearest to the footprint, in the body frame of pose x.
+PointList nearestInBodyFrame(const FootprintCbf& cbf, const PointList& world, const State& x,
+                             int count) {
+  PointList body;
+  for (const Point2& p : world) body.push_back(FootprintCbf::bodyFramePoint(x, p));
+  std::sort(body.begin(), body.end(), [&](const Point2& l, const Point2& r) {
+    return cbf.clearance(l) < cbf.clearance(r);
+  });
+  body.resize(std::min<std::size_t>(body.size(), static_cast<std::size_t>(count)));
+  return body;
+}
+
+TEST(CbmpcController, SlidesAlongAWallThatOnlyItsCornerFaces) {
+  // The wall point 11 cm beyond the front-left corner, O = (0.56, 0.44), has h_front = 0.11 and
+  // h_left = 0.04 (floor 0.01). The paper's row takes the larger face, front:
+  // -vx + omega O_y + gamma (h_front - 0.01) >= 0, and h_front shrinks as the walker advances,
+  // so it allows vx <= 0.1 m/s now and less later, plus what turning into the wall buys (the
+  // corridor freezes of the campaign). The largest-row rule holds the point with the left face
+  // (0.04 >= floor + corner_face_margin = 0.03) as soon as the front face would not, and forward
+  // motion does not approach that face.
+  CbmpcSettings paper = relaxedSettings();
+  paper.ocp.row_face = RowFace::kLargestValue;
+  CbmpcController frozen(paper);
+  const FootprintCbf cbf(paper.footprint);
+  StepInput in = forwardPush(30.0);
+  in.obstacles = nearestInBodyFrame(cbf, wallOnTheLeft(), State::Zero(), paper.ocp.max_obstacles);
+  const StepResult& held = frozen.step(in);
+  EXPECT_NE(held.outcome, StepOutcome::kFallback);
+  EXPECT_LT(held.command.x(), 0.1);
+  EXPECT_GT(held.command.z(), 0.02);  // turning into the wall
+
+  CbmpcController c{relaxedSettings()};
+  const double free_speed = CbmpcController{relaxedSettings()}.step(forwardPush(30.0)).command.x();
+  const StepResult& r = c.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved);
+  EXPECT_GT(r.command.x(), 0.9 * free_speed);
+  EXPECT_NEAR(r.command.z(), 0.0, 1e-2);
+  EXPECT_LE(r.max_violation, 1e-6);
+  // No point of the plan comes closer than the 1 cm margin.
+  const double margin = relaxedSettings().ocp.safety_margin;
+  EXPECT_GE(r.min_predicted_barrier, margin - 1e-6);
+  // Every reported face is one that holds its point, and some are not the largest face.
+  const std::size_t points = in.obstacles.size();
+  int smaller_faces = 0;
+  for (int k = 0; k < 20; ++k) {
+    for (std::size_t i = 0; i < points; ++i) {
+      const Point2& p = in.obstacles[i];
+      const int face = r.active_faces[static_cast<std::size_t>(k) * points + i];
+      const double floor = std::min(cbf.barrier(p), margin);
+      EXPECT_GE(cbf.row(r.predicted[k], r.plan[k], p, face, 1.0, floor), -1e-6);
+      EXPECT_GE(cbf.faceValues(FootprintCbf::bodyFramePoint(r.predicted[k], p))[face],
+                floor - 1e-6);
+      if (face != cbf.activeFace(FootprintCbf::bodyFramePoint(r.predicted[k], p))) {
+        ++smaller_faces;
+      }
+    }
+  }
+  EXPECT_GT(smaller_faces, 0);
+}
+
+// 3 s of a push on an ideal base (the command is the motion) beside the wall, which lies
+// `gap` from the left face; the controller sees the 20 nearest wall points each step.
+struct WallRun {
+  State end = State::Zero();
+  double min_clearance = std::numeric_limits<double>::infinity();
+};
+
+WallRun pushAlongTheWall(const CbmpcSettings& s, double gap, const Wrench& wrench) {
+  CbmpcController c(s);
+  const FootprintCbf cbf(s.footprint);
+  PointList world = wallOnTheLeft();
+  for (Point2& p : world) p.y() = s.footprint.half_width + gap;
+  WallRun run;
+  StepInput in;
+  in.wrench = wrench;
+  for (int k = 0; k < 30; ++k) {
+    in.velocity = c.previousCommand();
+    in.obstacles = nearestInBodyFrame(cbf, world, run.end, s.ocp.max_obstacles);
+    const StepResult& r = c.step(in);
+    EXPECT_NE(r.outcome, StepOutcome::kFallback) << r.message;
+    run.end = propagate(run.end, r.command, s.ocp.step_s);
+    for (const Point2& p : world) {
+      run.min_clearance =
+          std::min(run.min_clearance, cbf.clearance(FootprintCbf::bodyFramePoint(run.end, p)));
+    }
+  }
+  return run;
+}
+
+TEST(CbmpcController, ClosedLoopAlongAWallKeepsTheMarginAndMoves) {
+  // Straight ahead, 4 cm from the wall: only the largest-row rule follows the push.
+  for (RowFace rule : {RowFace::kLargestValue, RowFace::kLargestRow}) {
+    CbmpcSettings s = relaxedSettings();
+    s.ocp.row_face = rule;
+    SCOPED_TRACE(toString(rule));
+    const WallRun run = pushAlongTheWall(s, 0.04, Wrench(30.0, 0.0, 0.0));
+    EXPECT_GE(run.min_clearance, s.ocp.safety_margin - 1e-3);
+    if (rule == RowFace::kLargestRow) {
+      EXPECT_GT(run.end.x(), 1.0);  // at the free push's pace (1.3 m)
+      EXPECT_LT(std::abs(run.end.z()), 0.01);
+    } else {
+      EXPECT_LT(run.end.x(), 0.5);  // creeps, turning into the wall
+      EXPECT_GT(run.end.z(), 0.1);
+    }
+  }
+}
+
+TEST(CbmpcController, TheCornerMarginGivesThePaperFaceBackCloseToAWall) {
+  // 2 cm from the wall the left face separates the wall points by less than floor + margin
+  // (0.01 + 0.02): the larger face holds them, as in the paper, and the walker creeps; with a
+  // margin of 0 it slides. Both keep the 1 cm margin. (The cost of the margin: a user leaning
+  // into a wall gets the paper's behaviour back once within 3 cm of it.)
+  CbmpcSettings s = relaxedSettings();
+  const WallRun with_margin = pushAlongTheWall(s, 0.02, Wrench(30.0, 0.0, 0.0));
+  s.ocp.corner_face_margin = 0.0;
+  const WallRun without = pushAlongTheWall(s, 0.02, Wrench(30.0, 0.0, 0.0));
+  EXPECT_LT(with_margin.end.x(), 0.5);
+  EXPECT_GT(without.end.x(), 1.0);
+  EXPECT_GE(with_margin.min_clearance, s.ocp.safety_margin - 1e-3);
+  EXPECT_GE(without.min_clearance, s.ocp.safety_margin - 1e-3);
 }
 
 }  // namespace

@@ -364,3 +364,100 @@ TEST(FootprintCbf, RowGradientWithRespectToTheInputByHand) {
   // With omega = 0 and gamma = 1 the state part is gamma * grad h_right = (0, 1, n^T J O).
   EXPECT_VEC_NEAR(d_state, Eigen::Vector3d(0.0, 1.0, 0.8), kTol);
 }
+
+// ---- rowFace: which face a row imposes ------------------------------------------------------
+
+using iwander_cbmpc::RowFace;
+
+TEST(FootprintCbf, RowFaceBesideAFaceIsThatFaceUnderBothRules) {
+  // Only one face separates a point beside a face, whatever the motion.
+  const FootprintCbf cbf = defaultCbf();
+  for (const Input& u : {Input(0.0, 0.0, 0.0), Input(0.5, -0.3, 1.0), Input(-1.0, 1.0, -1.5)}) {
+    for (RowFace rule : {RowFace::kLargestValue, RowFace::kLargestRow}) {
+      EXPECT_EQ(cbf.rowFace(State::Zero(), u, Point2(0.6, 0.1), 1.0, 0.0, rule), 0);
+      EXPECT_EQ(cbf.rowFace(State::Zero(), u, Point2(0.2, -0.5), 1.0, 0.0, rule), 3);
+    }
+  }
+}
+
+TEST(FootprintCbf, RowFaceBeyondACornerByHand) {
+  // O = (a + 0.02, b + 0.01): h_front = 0.02, h_left = 0.01, gamma = 1, floor 0.
+  const FootprintCbf cbf = defaultCbf();
+  const Point2 p(0.47, 0.41);
+  // At rest every row is gamma h_j: both rules take the larger face.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), Input::Zero(), p, 1.0, 0.0, RowFace::kLargestRow), 0);
+  // Forward at 0.1 m/s: row_front = -0.1 + 0.02 = -0.08, row_left = 0 + 0.01 = 0.01.
+  const Input forward(0.1, 0.0, 0.0);
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.0, RowFace::kLargestValue), 0);
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.0, RowFace::kLargestRow), 2);
+  EXPECT_NEAR(cbf.row(State::Zero(), forward, p, 2, 1.0, 0.0), 0.01, kTol);
+  // Leftward at 0.1 m/s: row_left = -0.09, row_front = 0.02: the front face holds the point.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), Input(0.0, 0.1, 0.0), p, 1.0, 0.0, RowFace::kLargestRow),
+            0);
+}
+
+TEST(FootprintCbf, RowFaceSkipsAFaceThatSeparatesByLessThanTheFloor) {
+  const FootprintCbf cbf = defaultCbf();
+  const Point2 p(0.47, 0.41);  // h_front = 0.02, h_left = 0.01
+  const Input forward(0.1, 0.0, 0.0);
+  // Floor 0.015: only the front face keeps the point at its floor.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.015, RowFace::kLargestRow), 0);
+  // Floor above both faces (a point closer than the margin lets no face qualify): j*.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.05, RowFace::kLargestRow), 0);
+  // A corner margin of 0.01 asks the smaller face for floor + 0.01 = 0.02 > 0.01: front again;
+  // the larger face itself needs only the floor.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.0, RowFace::kLargestRow, 0.011), 0);
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, p, 1.0, 0.0, RowFace::kLargestRow, 0.009), 2);
+  // A point inside with its floor at h_0: the face at h_0 qualifies, the others do not.
+  const Point2 inside(0.40, 0.30);  // h = (-0.05, -0.85, -0.10, -0.70), floor h_0 = -0.05
+  EXPECT_EQ(cbf.rowFace(State::Zero(), Input(1.0, 0.0, 0.0), inside, 1.0, -0.05,
+                        RowFace::kLargestRow), 0);
+}
+
+TEST(FootprintCbf, RowFaceAtAMovedPoseReadsTheFacesThere) {
+  // Pose (0.1, 0, 0): start-frame point (0.57, 0.41) is O = (0.47, 0.41) in that body frame.
+  const FootprintCbf cbf = defaultCbf();
+  const State x(0.1, 0.0, 0.0);
+  EXPECT_EQ(cbf.rowFace(x, Input(0.1, 0.0, 0.0), Point2(0.57, 0.41), 1.0, 0.0,
+                        RowFace::kLargestRow), 2);
+  EXPECT_EQ(cbf.rowFace(x, Input(0.1, 0.0, 0.0), Point2(0.57, 0.41), 1.0, 0.0,
+                        RowFace::kLargestValue), 0);
+}
+
+TEST(FootprintCbf, AHeldRowOfTheImposedFaceKeepsThePointAtItsFloor) {
+  // The safety argument of kLargestRow: if the imposed face's row holds, that face stays at or
+  // above the floor along the motion, so the point stays outside by at least the floor. Points
+  // 0..5 cm beyond a random corner, random poses, inputs and floors: follow the exact dynamics
+  // for 1 ms whenever the imposed row holds; the barrier may fall below the floor by
+  // second-order terms only.
+  const FootprintCbf cbf = defaultCbf();
+  constexpr double kGamma = 1.0;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> beyond(0.0, 0.05);
+  std::uniform_real_distribution<double> floor_draw(0.0, 0.02);
+  std::uniform_real_distribution<double> margin_draw(0.0, 0.02);
+  std::bernoulli_distribution sign;
+  int held = 0;
+  int smaller_face = 0;
+  for (const RandomCase& c : randomCases(29, 5000)) {
+    const Point2 o((sign(rng) ? 1.0 : -1.0) * (cbf.halfLength() + beyond(rng)),
+                   (sign(rng) ? 1.0 : -1.0) * (cbf.halfWidth() + beyond(rng)));
+    const double floor = std::min(floor_draw(rng), cbf.barrier(o));
+    const double co = std::cos(c.x.z());
+    const double si = std::sin(c.x.z());
+    const Point2 p(c.x.x() + co * o.x() - si * o.y(), c.x.y() + si * o.x() + co * o.y());
+    ASSERT_NEAR((FootprintCbf::bodyFramePoint(c.x, p) - o).norm(), 0.0, 1e-12);
+    const int face = cbf.rowFace(c.x, c.u, p, kGamma, floor, RowFace::kLargestRow,
+                                 margin_draw(rng));
+    if (cbf.row(c.x, c.u, p, face, kGamma, floor) < 0.0) continue;
+    ++held;
+    if (face != cbf.activeFace(o)) ++smaller_face;
+    State x = c.x;
+    for (int i = 0; i < 10; ++i) x = iwander_cbmpc::propagate(x, c.u, 1e-4);
+    const double after = cbf.barrier(FootprintCbf::bodyFramePoint(x, p));
+    EXPECT_GE(after, floor - 1e-5) << "x " << c.x.transpose() << " O " << o.transpose()
+                                   << " u " << c.u.transpose() << " face " << face;
+  }
+  EXPECT_GT(held, 500);
+  EXPECT_GT(smaller_face, 100);  // the rule did take the smaller face often enough to matter
+}

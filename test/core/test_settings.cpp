@@ -111,6 +111,13 @@ static std::vector<Mutation> invalidMutations() {
   addInt(m, "ocp.max_obstacles", field(&S::ocp, &OcpSettings::max_obstacles),
          {-1, -100, 1000000, kIntMin});
   addDouble(m, "ocp.safety_margin", field(&S::ocp, &OcpSettings::safety_margin), nonneg);
+  for (int v : {-1, 2, 100}) {
+    m.push_back({"ocp.row_face", std::to_string(v), [v](CbmpcSettings& s) {
+                   s.ocp.row_face = static_cast<iwander_cbmpc::RowFace>(v);
+                 }});
+  }
+  addDouble(m, "ocp.corner_face_margin", field(&S::ocp, &OcpSettings::corner_face_margin),
+            nonneg);
   addDouble(m, "solver.inner_constraint_tolerance",
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);
   addDouble(m, "solver.feasibility_tolerance",

@@ -49,7 +49,7 @@ struct StepResult {
   StateTrajectory predicted;       ///< x_0 .. x_N of the plan
   StateTrajectory reference;       ///< x_ref_0 .. x_ref_N
   std::vector<double> slack;       ///< s_0 .. s_{N-1}
-  std::vector<int> active_faces;   ///< argmax face of point i at step k: [k * n_points + i]
+  std::vector<int> active_faces;   ///< face imposed on point i at step k: [k * n_points + i]
   int point_count = 0;
 
   double min_clearance = 0.0;      ///< nearest point's distance to the footprint now [m]

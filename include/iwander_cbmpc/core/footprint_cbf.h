@@ -19,6 +19,16 @@
 // h_floor is 0 for a point that starts outside the footprint. For a point already inside at the
 // start of the horizon (h_0 < 0) the controller uses h_floor = h_0: the point may never be driven
 // deeper, and every motion that moves it outward stays admissible (escape, not a freeze).
+//
+// Which face a row imposes (RowFace). Beyond a corner of the footprint two faces separate a
+// point (h_j > 0 for both). The paper's row takes the larger one, j*. That is a valid barrier but
+// a conservative one: a motion that shrinks the larger face while it grows the other one, such
+// as sliding past a wall with the corner against it while turning back into line, is held to
+// gamma h_j*, although the point is moving away. Any face with h_j >= h_floor is a barrier in its
+// own right: while its row holds, h_j >= h_floor stays true, so the point stays outside (and
+// at its floor). kLargestRow therefore imposes, among the faces that separate the point by at
+// least h_floor, the one whose row is largest: the point is kept if ANY separating face's row
+// holds. Where one face separates the point (beside a face) or none does (inside), it is j*.
 #pragma once
 
 #include <array>
@@ -69,6 +79,12 @@ class FootprintCbf {
   /// The CBF row r(x, u) = dh_j/dt + gamma (h_j - h_floor) for start-frame point p (no slack).
   double row(const State& x, const Input& u, const Point2& p, int face, double gamma,
              double h_floor) const;
+
+  /// The face whose row is imposed for start-frame point p at pose x and input u.
+  /// With kLargestRow a face other than j* qualifies only if it separates the point by at least
+  /// h_floor + corner_margin.
+  int rowFace(const State& x, const Input& u, const Point2& p, double gamma, double h_floor,
+              RowFace rule, double corner_margin = 0.0) const;
 
   /// Partial derivatives of row() with respect to x (3) and u (3).
   void rowGradient(const State& x, const Input& u, const Point2& p, int face, double gamma,

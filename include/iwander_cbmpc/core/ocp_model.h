@@ -6,6 +6,7 @@
 //   x_0 = 0, x_{k+1} = x_k + T g(x_k, u_k)                                    (Eq. (2))
 //   r_{k,i} = dh_{j*}/dt (x_k, u_k) + gamma (h_{j*}(x_k) - h_floor_i) + s_k >= 0,
 //             j* = argmax_j h_j(x_k) at the very state checked                   (Eq. (12b))
+//             (or, with RowFace::kLargestRow, the separating face with the largest row)
 //   s_k >= 0,  |u_{k,d}| <= u_max_d
 //
 // u_{-1}, u_{-2} are the last two applied commands, so k = 0, 1 of the jerk term reach into the
@@ -32,6 +33,9 @@ struct OcpData {
   /// h_floor per obstacle (same length as obstacles, or empty for all 0): 0 for a point that
   /// starts outside, h_0 < 0 for a point already inside the footprint (see footprint_cbf.h).
   std::vector<double> barrier_floor;
+  /// Which face a row imposes. The default is the paper's and the benchmark's problem; the
+  /// controller's step() uses OcpSettings::row_face.
+  RowFace row_face = RowFace::kLargestValue;
 
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
 };
@@ -64,13 +68,17 @@ class OcpModel {
   double row(const Rollout& rollout, const InputSequence& inputs, int k, const Point2& p, int face,
              double h_floor) const;
 
+  /// The face whose row is imposed on point i of data at step k (data.row_face).
+  int rowFace(const OcpData& data, const Rollout& rollout, const InputSequence& inputs, int k,
+              std::size_t i) const;
+
   /// d row / d u_m for m = 0..k (entries m > k are zero and left untouched), written into
   /// grad[m] for m <= k.
   void rowGradient(const Rollout& rollout, const InputSequence& inputs, int k, const Point2& p,
                    int face, double h_floor, InputSequence& grad) const;
 
   /// Exact constraint violation of (u, s): the largest of (|u| - u_max)+, (-s)+ and
-  /// (-(r_{k,i} + s_k))+ with the active face taken at x_k. 0 when everything holds.
+  /// (-(r_{k,i} + s_k))+ with the face of rowFace(). 0 when everything holds.
   double maxViolation(const OcpData& data, const InputSequence& inputs,
                       const std::vector<double>& slack, const Rollout& rollout) const;
 

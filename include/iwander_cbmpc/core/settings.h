@@ -22,6 +22,16 @@ struct FootprintSettings {
   double half_width = 0.40;   ///< b = W/2, along body y [m]
 };
 
+/// Which face's row a CBF constraint imposes on a point (footprint_cbf.h).
+enum class RowFace : int {
+  kLargestValue = 0,  ///< j* = argmax_j h_j: paper Eq. (12b), the solver benchmark's definition
+  kLargestRow = 1,    ///< the separating face (h_j >= h_floor) with the largest row; else j*
+};
+
+/// "largest_value" or "largest_row" (toString's names); false for anything else.
+const char* toString(RowFace rule);
+bool parseRowFace(const std::string& text, RowFace& rule);
+
 /// The optimal control problem of paper Eq. (12) with the slack penalty made explicit.
 struct OcpSettings {
   int horizon_steps = 20;                          ///< N_c [steps] (Table II)
@@ -46,6 +56,18 @@ struct OcpSettings {
   /// point set let points slip inside the footprint (seen in a loaded rostest). The solver
   /// benchmark passes its problems with floors 0, as its definition requires.
   double safety_margin = 0.01;
+  /// Which face a CBF row imposes beyond a corner of the footprint (footprint_cbf.h). Not in the
+  /// paper, which takes the larger face value: with it the walker froze with two diagonally
+  /// opposite corners against the walls of narrow corridors (README, campaign). The solver
+  /// benchmark keeps the paper's rule, as its definition requires.
+  RowFace row_face = RowFace::kLargestRow;
+  /// With kLargestRow, the smaller face beyond a corner holds a point only if it separates the
+  /// point by this much more than its floor [m]. Not in the paper. The points are a thinned
+  /// sample of surfaces; a surface can run from a point beside the corner across the front of
+  /// the larger face (a door jamb 2 mm beside the walker's side, seen 10 cm apart until the
+  /// finer near-field points appear). With 0 the walker drove at such a jamb at 0.5 m/s and met
+  /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there.
+  double corner_face_margin = 0.02;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.
