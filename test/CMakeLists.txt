@@ -117,7 +117,8 @@ if(IWANDER_BUILD_ROS)
           fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0
           fault_valid_beams_10 fault_valid_beams_50 fault_ft_silent fault_wrench_spike
           fault_clock_jump
-          bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated)
+          bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated
+          bad_param_row_face)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results

@@ -285,3 +285,19 @@ TEST(Settings, DescribeMentionsEveryViolation) {
   }
   EXPECT_NE(text.find("; "), std::string::npos) << text;
 }
+
+TEST(Settings, RowFaceNamesRoundTripAndNothingElseParses) {
+  using iwander_cbmpc::RowFace;
+  for (RowFace rule : {RowFace::kLargestValue, RowFace::kLargestRow}) {
+    RowFace parsed = rule == RowFace::kLargestRow ? RowFace::kLargestValue : RowFace::kLargestRow;
+    ASSERT_TRUE(iwander_cbmpc::parseRowFace(iwander_cbmpc::toString(rule), parsed));
+    EXPECT_EQ(parsed, rule);
+  }
+  EXPECT_STREQ(iwander_cbmpc::toString(RowFace::kLargestRow), "largest_row");
+  EXPECT_STREQ(iwander_cbmpc::toString(RowFace::kLargestValue), "largest_value");
+  RowFace untouched = RowFace::kLargestRow;
+  for (const char* bad : {"", "largest", "Largest_Row", "largest_row ", "1", "unknown"}) {
+    EXPECT_FALSE(iwander_cbmpc::parseRowFace(bad, untouched)) << '"' << bad << '"';
+    EXPECT_EQ(untouched, RowFace::kLargestRow);
+  }
+}
