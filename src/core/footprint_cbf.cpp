@@ -85,12 +85,9 @@ double FootprintCbf::row(const State& x, const Input& u, const Point2& p, int fa
 int FootprintCbf::rowFace(const State& x, const Input& u, const Point2& p, double gamma,
                           double h_floor, RowFace rule, double corner_margin) const {
   const Point2 o = bodyFramePoint(x, p);
-  const auto h = faceValues(o);
-  int largest_value = 0;
-  for (int j = 1; j < kFaceCount; ++j) {
-    if (h[j] > h[largest_value]) largest_value = j;  // strict: ties keep the lowest index
-  }
+  const int largest_value = activeFace(o);
   if (rule == RowFace::kLargestValue) return largest_value;
+  const auto h = faceValues(o);
   // For an outside point at most two faces qualify, the two of the corner it lies beyond.
   int best = -1;
   double best_row = 0.0;
