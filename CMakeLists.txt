@@ -120,6 +120,15 @@ if(IWANDER_BUILD_ROS)
   set_target_properties(cbmpc_simulator_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_simulator_node)
   file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")
+  # The package itself, for rospack, roslaunch and rosrun working from the build tree (what a
+  # catkin devel space holds): share/<pkg> with the manifest and links to the launch, config and
+  # rviz folders. ROS_PACKAGE_PATH points here (scripts/ros_env.sh), not at the source tree:
+  # rosrun skips every executable below <package folder>/build/, where the nodes are built.
+  set(IWANDER_SHARE_DIR ${PROJECT_BINARY_DIR}/share/iwander_cbmpc)
+  configure_file(package.xml ${IWANDER_SHARE_DIR}/package.xml COPYONLY)
+  foreach(folder launch config rviz)
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${IWANDER_SHARE_DIR}/${folder} SYMBOLIC)
+  endforeach()
   install(TARGETS cbmpc_controller_node cbmpc_simulator_node RUNTIME DESTINATION lib/iwander_cbmpc)
   # An empty .catkin marks the prefix as a space in which roslaunch looks for lib/<pkg>.
   install(FILES ${PROJECT_BINARY_DIR}/.catkin DESTINATION .)

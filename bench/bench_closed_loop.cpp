@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,13 @@
 namespace {
 
 using namespace iwander_cbmpc::sim;
+
+constexpr const char* kUsage =
+    "usage: cbmpc_bench_closed_loop [--seeds N]\n"
+    "Closed-loop speed of the whole simulator + controller loop, headless, one thread (both\n"
+    "LiDARs ray-cast at 40 Hz, fusion, the controller, the base and the user). Prints, per\n"
+    "world and controller, the real-time factor of each trial as median and minimum over the\n"
+    "N seeds (default 3), and the controller step time p50 / p99 / max over all steps.\n";
 
 struct Case {
   std::string world;
@@ -29,11 +37,17 @@ struct Case {
 int main(int argc, char** argv) {
   int seeds = 3;
   for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) {
       seeds = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: cbmpc_bench_closed_loop [--seeds N]\n");
+      std::fputs(kUsage, stderr);
       return 2;
     }
   }

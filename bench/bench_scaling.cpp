@@ -1,4 +1,4 @@
-// cbmpc_bench_scaling [--repeats R]
+// cbmpc_bench_scaling [--steps S]
 //
 // Step time of the CB-MPC against the number of obstacle points (0..100) and the horizon
 // (N = 10..40). Each configuration runs a closed loop in a corridor 1.3 m wide with a user
@@ -17,6 +17,13 @@
 namespace {
 
 using namespace iwander_cbmpc;
+
+constexpr const char* kUsage =
+    "usage: cbmpc_bench_scaling [--steps S]\n"
+    "Step time of the CB-MPC against the number of obstacle points (0..100) and the horizon\n"
+    "(N = 10..40), each a closed loop of S steps (default 110, the first 10 not counted) in a\n"
+    "corridor 1.3 m wide with a user pushing forward while turning slightly. Prints median,\n"
+    "p90, p99 and max step time per configuration [ms], single threaded.\n";
 
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -48,7 +55,20 @@ void bench(int horizon, int points, int steps) {
 
 int main(int argc, char** argv) {
   int steps = 110;
-  if (argc > 2 && std::strcmp(argv[1], "--steps") == 0) steps = std::atoi(argv[2]);
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc) {
+      steps = std::atoi(argv[++i]);
+    } else {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+  }
   std::printf("step time against N_obs (N = 20)\n");
   for (int points : {0, 5, 10, 20, 40, 60, 80, 100}) bench(20, points, steps);
   std::printf("step time against N (N_obs = 20)\n");

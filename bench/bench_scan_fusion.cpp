@@ -83,6 +83,13 @@ double threadCpuMs() {
   return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
 }
 
+constexpr const char* kUsage =
+    "usage: cbmpc_bench_scan_fusion [--iterations N>0]\n"
+    "Time of one control period of the scan fusion (clear, addScan for both LiDARs,\n"
+    "obstacles) on the paper's two 1081-beam scans of a corridor with NaN and Inf beams.\n"
+    "Prints median, p90, p99 and max [ms] over N iterations (default 5000) after 200 warm-up\n"
+    "iterations, single threaded: wall-clock time and this thread's CPU time.\n";
+
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.999999)];
@@ -92,9 +99,22 @@ double percentile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
   int iterations = 5000;
-  if (argc > 2 && std::strcmp(argv[1], "--iterations") == 0) iterations = std::atoi(argv[2]);
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--iterations") == 0 && i + 1 < argc) {
+      iterations = std::atoi(argv[++i]);
+    } else {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+  }
   if (iterations < 1) {
-    std::fprintf(stderr, "usage: cbmpc_bench_scan_fusion [--iterations N>0]\n");
+    std::fputs(kUsage, stderr);
     return 2;
   }
   // Walker at the origin facing +x. Corridor walls at y = +-0.65 from x = -2.5 to 8 (the far

@@ -24,13 +24,14 @@ user="${USER_MODEL:-blindfolded}"
 speed_up=2
 if [ "$rviz" = true ]; then speed_up=1; fi
 
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" --no-tests
 # shellcheck source=ros_env.sh
 source "$root/scripts/ros_env.sh"
 
 out="$root/build/demo"
 mkdir -p "$out"
-port=$((11400 + RANDOM % 500))  # its own master, so a running roscore is left alone
+# Its own master on a port free now, so a running roscore (on 11311 or elsewhere) is left alone.
+port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 for controller in cbmpc admittance; do
   echo "== $controller: world $world, $user user, speed-up ${speed_up}x =="
   rm -f "$out/$controller.txt"

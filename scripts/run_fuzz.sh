@@ -58,7 +58,7 @@ for h in "${harnesses[@]}"; do
 done
 
 # ---- dependencies: the project's, then clang + libFuzzer (+ llvm-symbolizer) -----------------
-"$root/scripts/install_deps.sh" clang-14 libclang-rt-14-dev libfuzzer-14-dev llvm-14
+"$root/scripts/install_deps.sh"
 
 # ---- build ----------------------------------------------------------------------------------
 build="$root/build-fuzz"

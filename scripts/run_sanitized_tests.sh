@@ -67,7 +67,7 @@ ctest_run() {  # name, ctest arguments; keeps CTest's full log (every test's out
   cp "$build/Testing/Temporary/LastTest.log" "$build/ctest-$name.log" 2>/dev/null || true
   return "$status"
 }
-ctest_run suite -LE simulator_stack "$@" || rc=1
+ctest_run suite -LE "simulator_stack|catkin_workspace" "$@" || rc=1
 ctest_run simulator_stack -L simulator_stack --repeat until-pass:2 "$@" || rc=1
 end=$(date +%s)
 

@@ -101,6 +101,34 @@ add_test(NAME test_core_is_ros_free
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_ros_free.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_core_is_ros_free PROPERTIES LABELS "lint")
 
+# Every executable answers --help / -h with its usage and rejects an unknown option with exit 2;
+# the nodes do so without a master (ROS_MASTER_URI points at a closed port).
+set(IWANDER_CLI_EXECUTABLES
+  $<TARGET_FILE:cbmpc_campaign> $<TARGET_FILE:cbmpc_demo_closed_loop> $<TARGET_FILE:cbmpc_protocol>
+  $<TARGET_FILE:cbmpc_sim_trial> $<TARGET_FILE:cbmpc_solve_instances>
+  $<TARGET_FILE:cbmpc_bench_closed_loop> $<TARGET_FILE:cbmpc_bench_scaling>
+  $<TARGET_FILE:cbmpc_bench_scan_fusion>)
+if(IWANDER_BUILD_ROS)
+  list(APPEND IWANDER_CLI_EXECUTABLES $<TARGET_FILE:cbmpc_controller_node>
+       $<TARGET_FILE:cbmpc_simulator_node>)
+endif()
+add_test(NAME test_cli_help
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_cli_help.py ${IWANDER_CLI_EXECUTABLES})
+set_tests_properties(test_cli_help PROPERTIES LABELS "lint" TIMEOUT 120)
+
+# package.xml declares every dependency the code uses (Python imports, find_package, pkg-config,
+# launch-file nodes, commands of the scripts), each resolved to its Debian package on this
+# machine; and the check notices when one declaration of each kind is removed.
+add_test(NAME test_dependency_closure
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_dependency_closure.py
+          ${PROJECT_SOURCE_DIR})
+add_test(NAME test_dependency_closure_self_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_dependency_closure.py
+          ${PROJECT_SOURCE_DIR} --self-test diagnostic_msgs nav_msgs yaml-cpp roscpp tf2_ros rviz
+          python3-scipy rostest clang)
+set_tests_properties(test_dependency_closure test_dependency_closure_self_test PROPERTIES
+  LABELS "lint" TIMEOUT 120)
+
 # Install, then build and run a downstream project against the installed package.
 add_test(NAME test_install_consumer
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_install_consumer.sh ${PROJECT_BINARY_DIR}
@@ -111,6 +139,12 @@ set_tests_properties(test_install_consumer PROPERTIES LABELS "integration")
 # own master on a free port, so they run in parallel; the build tree is a workspace for
 # roslaunch (lib/iwander_cbmpc + .catkin), the source tree is the package.
 if(IWANDER_BUILD_ROS)
+  # The nodes reach each other through localhost (ROS_HOSTNAME), so the tests pass on a machine
+  # whose hostname does not resolve; rostest starts its own master on a free port, so a running
+  # roscore is left alone. The package is the source tree (the test nodes live in test/ros).
+  set(IWANDER_ROSTEST_ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR}"
+    "ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR}" "PATH=/usr/bin:$ENV{PATH}"
+    "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost")
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
           future_stamp admittance_forward_push tf_lost sim_front_cbmpc sim_front_admittance
           sim_corridor_cbmpc sim_corridor_reversed_cbmpc
@@ -124,8 +158,27 @@ if(IWANDER_BUILD_ROS)
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results
               ${CMAKE_CURRENT_SOURCE_DIR}/ros/${suite}.test)
     set_tests_properties(rostest_${suite} PROPERTIES LABELS "rostest" TIMEOUT 150
-      ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR};ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR};PATH=/usr/bin:$ENV{PATH};ROS_HOME=${PROJECT_BINARY_DIR}/ros_home")
+      ENVIRONMENT "${IWANDER_ROSTEST_ENVIRONMENT}")
   endforeach()
+  # rosrun and roslaunch from the build tree as scripts/ros_env.sh makes it a workspace.
+  add_test(NAME test_rosrun_build_tree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rosrun_build_tree.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_rosrun_build_tree PROPERTIES LABELS "integration")
+  # The package in a catkin workspace (catkin_make_isolated --install), used from the install
+  # space: rospack, rosrun and a whole sim.launch trial. Builds the package once more without
+  # tests (about 2 min on 2 cores); not rerun in the sanitized stage (it rebuilds by itself).
+  add_test(NAME test_catkin_workspace
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_catkin_workspace.sh ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/catkin_workspace)
+  set_tests_properties(test_catkin_workspace PROPERTIES LABELS "integration;catkin_workspace"
+    TIMEOUT 900)
+  # Two rostests again with a hostname that does not resolve and a foreign roscore on 11311.
+  add_test(NAME test_network_independence
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_network_independence.sh ${PROJECT_BINARY_DIR}
+            "^rostest_(forward_push|sim_front_cbmpc)$")
+  set_tests_properties(test_network_independence PROPERTIES LABELS "rostest" TIMEOUT 400
+    RESOURCE_LOCK simulator_stack)
   # The whole-stack simulator runs are the heaviest: one at a time, so two of them do not
   # share the two cores (lockstep keeps them correct under load, but slower).
   set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
@@ -144,7 +197,7 @@ if(IWANDER_BUILD_ROS)
     rostest_sim_corridor_reversed_cbmpc rostest_fault_lidar_silent rostest_fault_lidars_silent
     rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
     rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
-    rostest_fault_clock_jump APPEND PROPERTY LABELS simulator_stack)
+    rostest_fault_clock_jump test_network_independence APPEND PROPERTY LABELS simulator_stack)
 endif()
 
 if(IWANDER_BUILD_ROS)

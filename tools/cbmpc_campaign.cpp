@@ -31,11 +31,16 @@ namespace {
 
 using namespace iwander_cbmpc::sim;
 
+constexpr const char* kUsage =
+    "usage: cbmpc_campaign [--episodes N] [--seed S] [--jobs J] [--timeout S] "
+    "[--max-solve-time S] [--out DIR] [--only K[,K...]] [--trace DIR]\n"
+    "The randomised safety campaign, headless: N seeded episodes (random world and user) with\n"
+    "the CB-MPC and the admittance baseline; prints progress and a report, writes\n"
+    "DIR/episodes.csv. Exit status 1 if the CB-MPC collided, penetrated or froze in free space\n"
+    "in any episode (or a trial failed), 2 on a usage error.\n";
+
 int usage(const std::string& why) {
-  std::fprintf(stderr,
-               "cbmpc_campaign: %s\nusage: cbmpc_campaign [--episodes N] [--seed S] [--jobs J] "
-               "[--timeout S] [--max-solve-time S] [--out DIR] [--only K[,K...]] [--trace DIR]\n",
-               why.c_str());
+  std::fprintf(stderr, "cbmpc_campaign: %s\n%s", why.c_str(), kUsage);
   return 2;
 }
 
@@ -95,36 +100,48 @@ int main(int argc, char** argv) {
   std::string out_dir;
   std::string trace_dir;
   for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) return usage("missing value after " + arg);
-    const char* v = argv[++i];
-    if (arg == "--episodes") {
-      settings.episodes = std::atoi(v);
-    } else if (arg == "--seed") {
-      settings.seed = std::strtoull(v, nullptr, 10);
-    } else if (arg == "--jobs") {
-      settings.jobs = std::atoi(v);
-    } else if (arg == "--timeout") {
-      settings.timeout_s = std::strtod(v, nullptr);
-    } else if (arg == "--max-solve-time") {
-      settings.max_solve_time_s = std::strtod(v, nullptr);
-    } else if (arg == "--out") {
-      out_dir = v;
-    } else if (arg == "--trace") {
-      trace_dir = v;
-    } else if (arg == "--only") {
-      for (const char* p = v; *p != '\0';) {
-        char* end = nullptr;
-        const long k = std::strtol(p, &end, 10);
-        if (end == p || k < 1 || (*end != ',' && *end != '\0')) {
-          return usage("--only takes episode numbers >= 1 separated by commas");
-        }
-        settings.only.push_back(static_cast<int>(k));
-        p = *end == ',' ? end + 1 : end;
-      }
-    } else {
-      return usage("unknown argument " + arg);
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
     }
+  }
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      const auto value = [&]() -> const char* {
+        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
+        return argv[++i];
+      };
+      if (arg == "--episodes") {
+        settings.episodes = std::atoi(value());
+      } else if (arg == "--seed") {
+        settings.seed = std::strtoull(value(), nullptr, 10);
+      } else if (arg == "--jobs") {
+        settings.jobs = std::atoi(value());
+      } else if (arg == "--timeout") {
+        settings.timeout_s = std::strtod(value(), nullptr);
+      } else if (arg == "--max-solve-time") {
+        settings.max_solve_time_s = std::strtod(value(), nullptr);
+      } else if (arg == "--out") {
+        out_dir = value();
+      } else if (arg == "--trace") {
+        trace_dir = value();
+      } else if (arg == "--only") {
+        for (const char* p = value(); *p != '\0';) {
+          char* end = nullptr;
+          const long k = std::strtol(p, &end, 10);
+          if (end == p || k < 1 || (*end != ',' && *end != '\0')) {
+            return usage("--only takes episode numbers >= 1 separated by commas");
+          }
+          settings.only.push_back(static_cast<int>(k));
+          p = *end == ',' ? end + 1 : end;
+        }
+      } else {
+        return usage("unknown argument " + arg);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    return usage(e.what());
   }
   if (settings.episodes < 1 || !(settings.timeout_s > 0.0) || !(settings.max_solve_time_s > 0.0)) {
     return usage("--episodes, --timeout and --max-solve-time must be positive");

@@ -3,7 +3,7 @@
 // The core in closed loop, no ROS: a simulated user pushes the walker forward into a wall, and
 // into a corner while turning. Prints, per step, the command, the clearance to the nearest
 // point, the slack and the solve time, and a summary per scenario. Exit status 1 if the
-// footprint ever reached a point.
+// footprint ever reached a point, 2 on a usage error.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -26,6 +26,13 @@ struct Scenario {
   Wrench push;  // world-frame force [N] and torque [N m], held for the whole run
   int steps;
 };
+
+constexpr const char* kUsage =
+    "usage: cbmpc_demo_closed_loop [--quiet]\n"
+    "The core in closed loop, no ROS: a simulated user pushes the walker into a wall, and into\n"
+    "a corner while turning. Prints per step the command, the clearance, the slack and the\n"
+    "solve time (not with --quiet) and a summary per scenario. Exit status 1 if the footprint\n"
+    "ever reached a point, 2 on a usage error.\n";
 
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -70,7 +77,20 @@ bool runScenario(const Scenario& s, bool quiet) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quiet = argc > 1 && std::strcmp(argv[1], "--quiet") == 0;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quiet") != 0) {
+      std::fprintf(stderr, "cbmpc_demo_closed_loop: unknown argument %s\n%s", argv[i], kUsage);
+      return 2;
+    }
+    quiet = true;
+  }
   const std::vector<Scenario> scenarios = {
       {"wall ahead", {{Point2(1.5, -3.0), Point2(1.5, 3.0)}}, Wrench(30.0, 0.0, 0.0), 80},
       {"corner while turning",

@@ -37,6 +37,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,12 +49,18 @@ namespace {
 using namespace iwander_cbmpc;
 using namespace iwander_cbmpc::sim;
 
+constexpr const char* kUsage =
+    "usage: cbmpc_protocol --out DIR [--seed N] [--subjects N] [--jobs N] "
+    "[--tasks corridor,obstacle] [--quick] [--worlds-dir DIR] [--max-solve-time S] "
+    "[--no-timeseries]\n"
+    "The paper's two experiments in simulation, without ROS: simulated subjects x 2 controllers\n"
+    "x (corridor, obstacle) trials; writes subjects.csv, trials.csv, timing.csv, collisions.csv,\n"
+    "timeseries/ and run_info.txt into DIR and prints the collisions beside the paper's Table I.\n"
+    "Exit status 0 on success, 1 when a trial failed or a file could not be written, 2 on a\n"
+    "usage error.\n";
+
 int usage(const std::string& message) {
-  std::fprintf(stderr,
-               "cbmpc_protocol: %s\nusage: cbmpc_protocol --out DIR [--seed N] [--subjects N] "
-               "[--jobs N] [--tasks corridor,obstacle] [--quick] [--worlds-dir DIR] "
-               "[--max-solve-time S] [--no-timeseries]\n",
-               message.c_str());
+  std::fprintf(stderr, "cbmpc_protocol: %s\n%s", message.c_str(), kUsage);
   return 2;
 }
 
@@ -103,55 +110,60 @@ int main(int argc, char** argv) {
   unsigned hw = std::thread::hardware_concurrency();
   int jobs = hw > 0 ? static_cast<int>(hw) : 1;
   for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--quick") {
-      quick = true;
-      continue;
-    }
-    if (arg == "--no-timeseries") {
-      timeseries = false;
-      continue;
-    }
-    if (arg == "--help" || arg == "-h") {
-      usage("the paper's experiments in simulation");
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
       return 0;
     }
-    if (i + 1 >= argc) return usage("missing value after " + arg);
-    const char* v = argv[++i];
-    unsigned long long n = 0;
-    if (arg == "--out") {
-      out_dir = v;
-    } else if (arg == "--worlds-dir") {
-      worlds_dir = v;
-    } else if (arg == "--seed") {
-      if (!parseUnsigned(v, n)) return usage("--seed: a non-negative integer");
-      settings.seed = n;
-    } else if (arg == "--subjects") {
-      if (!parseUnsigned(v, n) || n < 1 || n > 1000) return usage("--subjects: 1 .. 1000");
-      settings.subjects = static_cast<int>(n);
-      subjects_given = true;
-    } else if (arg == "--jobs") {
-      if (!parseUnsigned(v, n) || n < 1 || n > 256) return usage("--jobs: 1 .. 256");
-      jobs = static_cast<int>(n);
-    } else if (arg == "--tasks") {
-      settings.tasks.clear();
-      std::stringstream list(v);
-      std::string item;
-      while (std::getline(list, item, ',')) {
-        ProtocolTask task;
-        if (!parseProtocolTask(item, task)) return usage("--tasks: corridor,obstacle");
-        settings.tasks.push_back(task);
+  }
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      const auto value = [&]() -> const char* {
+        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
+        return argv[++i];
+      };
+      unsigned long long n = 0;
+      if (arg == "--quick") {
+        quick = true;
+      } else if (arg == "--no-timeseries") {
+        timeseries = false;
+      } else if (arg == "--out") {
+        out_dir = value();
+      } else if (arg == "--worlds-dir") {
+        worlds_dir = value();
+      } else if (arg == "--seed") {
+        if (!parseUnsigned(value(), n)) return usage("--seed: a non-negative integer");
+        settings.seed = n;
+      } else if (arg == "--subjects") {
+        if (!parseUnsigned(value(), n) || n < 1 || n > 1000) return usage("--subjects: 1 .. 1000");
+        settings.subjects = static_cast<int>(n);
+        subjects_given = true;
+      } else if (arg == "--jobs") {
+        if (!parseUnsigned(value(), n) || n < 1 || n > 256) return usage("--jobs: 1 .. 256");
+        jobs = static_cast<int>(n);
+      } else if (arg == "--tasks") {
+        settings.tasks.clear();
+        std::stringstream list(value());
+        std::string item;
+        while (std::getline(list, item, ',')) {
+          ProtocolTask task;
+          if (!parseProtocolTask(item, task)) return usage("--tasks: corridor,obstacle");
+          settings.tasks.push_back(task);
+        }
+        if (settings.tasks.empty()) return usage("--tasks: corridor,obstacle");
+        tasks_given = true;
+      } else if (arg == "--max-solve-time") {
+        const char* v = value();
+        char* end = nullptr;
+        const double s = std::strtod(v, &end);
+        if (end == v || *end != '\0' || !(s > 0.0)) return usage("--max-solve-time: > 0 [s]");
+        settings.base.cbmpc.solver.max_solve_time_s = s;
+      } else {
+        return usage("unknown argument " + arg);
       }
-      if (settings.tasks.empty()) return usage("--tasks: corridor,obstacle");
-      tasks_given = true;
-    } else if (arg == "--max-solve-time") {
-      char* end = nullptr;
-      const double s = std::strtod(v, &end);
-      if (end == v || *end != '\0' || !(s > 0.0)) return usage("--max-solve-time: > 0 [s]");
-      settings.base.cbmpc.solver.max_solve_time_s = s;
-    } else {
-      return usage("unknown argument " + arg);
     }
+  } catch (const std::invalid_argument& e) {
+    return usage(e.what());
   }
   if (out_dir.empty()) return usage("--out DIR is required");
   if (quick) {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,12 +22,15 @@ namespace {
 using namespace iwander_cbmpc;
 using namespace iwander_cbmpc::sim;
 
-int usage(const char* message) {
-  std::fprintf(stderr,
-               "cbmpc_sim_trial: %s\nusage: cbmpc_sim_trial [--world NAME|PATH] "
-               "[--controller cbmpc|admittance|both] [--user blindfolded|sighted] [--reverse] "
-               "[--seed N] [--timeout S] [--csv PREFIX] [--worlds-dir DIR]\n",
-               message);
+constexpr const char* kUsage =
+    "usage: cbmpc_sim_trial [--world NAME|PATH] [--controller cbmpc|admittance|both] "
+    "[--user blindfolded|sighted] [--reverse] [--seed N] [--timeout S] [--csv PREFIX] "
+    "[--worlds-dir DIR]\n"
+    "Whole simulator trials without ROS, one line of results per controller. Exit status 0\n"
+    "when every CB-MPC run was collision-free, 1 otherwise, 2 on a usage error.\n";
+
+int usage(const std::string& message) {
+  std::fprintf(stderr, "cbmpc_sim_trial: %s\n%s", message.c_str(), kUsage);
   return 2;
 }
 
@@ -40,32 +44,43 @@ int main(int argc, char** argv) {
   TrialSettings settings;
   bool reverse = false;
   for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (arg == "--reverse") {
-      reverse = true;
-      continue;
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
     }
-    if ((v = value()) == nullptr) return usage(("missing value after " + arg).c_str());
-    if (arg == "--world") {
-      world_arg = v;
-    } else if (arg == "--worlds-dir") {
-      worlds_dir = v;
-    } else if (arg == "--controller") {
-      controllers = v;
-    } else if (arg == "--user") {
-      if (!parseUserBehaviour(v, settings.behaviour)) return usage("--user: blindfolded|sighted");
-    } else if (arg == "--seed") {
-      settings.seed = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
-    } else if (arg == "--timeout") {
-      settings.timeout_s = std::strtod(v, nullptr);
-      if (!(settings.timeout_s > 0.0)) return usage("--timeout must be > 0");
-    } else if (arg == "--csv") {
-      csv_prefix = v;
-    } else {
-      return usage(("unknown argument " + arg).c_str());
+  }
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      const auto value = [&]() -> const char* {
+        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
+        return argv[++i];
+      };
+      if (arg == "--reverse") {
+        reverse = true;
+      } else if (arg == "--world") {
+        world_arg = value();
+      } else if (arg == "--worlds-dir") {
+        worlds_dir = value();
+      } else if (arg == "--controller") {
+        controllers = value();
+      } else if (arg == "--user") {
+        if (!parseUserBehaviour(value(), settings.behaviour)) {
+          return usage("--user: blindfolded|sighted");
+        }
+      } else if (arg == "--seed") {
+        settings.seed = static_cast<std::uint32_t>(std::strtoul(value(), nullptr, 10));
+      } else if (arg == "--timeout") {
+        settings.timeout_s = std::strtod(value(), nullptr);
+        if (!(settings.timeout_s > 0.0)) return usage("--timeout must be > 0");
+      } else if (arg == "--csv") {
+        csv_prefix = value();
+      } else {
+        return usage("unknown argument " + arg);
+      }
     }
+  } catch (const std::invalid_argument& e) {
+    return usage(e.what());
   }
   std::vector<ControllerKind> kinds;
   if (controllers == "both") {

@@ -71,9 +71,16 @@ bool settingsFromParams(const json& p, cbmpc_settings& s, std::string& why) {
   return true;
 }
 
+constexpr const char* kUsage =
+    "usage: cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K] "
+    "[--set KEY=VALUE]...\n"
+    "Solves every instance of an omni-cbf-mpc benchmark file through the C API with the file's\n"
+    "own parameters, writes the benchmark's result format and prints solve-time percentiles\n"
+    "and the outcome counts. --set overrides a solver setting of cbmpc_settings by its field\n"
+    "name, e.g. --set working_set_margin=0.02.\n";
+
 int usage() {
-  std::cerr << "usage: cbmpc_solve_instances INSTANCES.json RESULTS.json [--cold] [--limit K]"
-               " [--set KEY=VALUE]...\n";
+  std::cerr << kUsage;
   return 2;
 }
 
@@ -97,7 +104,14 @@ bool applyOverride(const std::string& assignment, cbmpc_settings& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3) return usage();
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::cout << kUsage;
+      return 0;
+    }
+  }
+  // An option in place of a file name is a usage error, not a file to open.
+  if (argc < 3 || argv[1][0] == '-' || argv[2][0] == '-') return usage();
   const std::string in_path = argv[1];
   const std::string out_path = argv[2];
   bool cold = false;

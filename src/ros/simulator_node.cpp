@@ -57,6 +57,7 @@
 #include "iwander_cbmpc/sim/simulated_user.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 #include "iwander_cbmpc/sim/world.h"
+#include "node_command_line.h"
 #include "world_markers.h"
 
 namespace iwander_cbmpc {
@@ -65,6 +66,14 @@ namespace {
 
 constexpr double kPeriod = 0.025;         // LiDARs, base and user at 40 Hz [s]
 constexpr double kCommandTimeout = 0.25;  // like a base driver: stale cmd_vel stops [s]
+
+constexpr const char* kUsage =
+    "usage: cbmpc_simulator_node [--help] [ROS arguments...]\n"
+    "The walker in simulation: loads a world file and runs the omnidirectional base, both\n"
+    "LiDARs and the simulated user at 40 Hz; publishes the scans, the FT wrench, odometry, TF\n"
+    "odom -> base_link and (under /use_sim_time) /clock, and follows cmd_vel. Topics and\n"
+    "parameters: README.md, section \"Simulator\" (launch/sim.launch sets them).\n"
+    "ROS remapping arguments (NAME:=VALUE, __name:=, _param:=) are accepted.\n";
 
 sensor_msgs::LaserScan toMessage(const perception::LaserScan& s, const std::string& frame,
                                  const ros::Time& stamp) {
@@ -521,9 +530,17 @@ class SimulatorNode {
 }  // namespace iwander_cbmpc
 
 int main(int argc, char** argv) {
+  if (const auto status = iwander_cbmpc::ros_node::exitStatusBeforeInit(
+          argc, argv, "cbmpc_simulator_node", iwander_cbmpc::ros_node::kUsage)) {
+    return *status;
+  }
   ros::init(argc, argv, "cbmpc_simulator");
+  // The handles outlive the node: when the last NodeHandle goes, roscpp shuts down and with it
+  // rosconsole, and the reason a bad parameter stops the node would never be printed.
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
   try {
-    iwander_cbmpc::ros_node::SimulatorNode node(ros::NodeHandle(), ros::NodeHandle("~"));
+    iwander_cbmpc::ros_node::SimulatorNode node(nh, private_nh);
     node.run();
   } catch (const std::exception& e) {
     ROS_FATAL_STREAM("cbmpc_simulator: " << e.what());

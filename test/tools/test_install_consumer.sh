@@ -28,4 +28,17 @@ if [ -x "$work/prefix/lib/iwander_cbmpc/cbmpc_controller_node" ]; then
     *"$work/prefix/lib/iwander_cbmpc/cbmpc_controller_node "*) ;;
     *) echo "roslaunch did not resolve the installed node"; exit 1 ;;
   esac
+  # rosrun from the install space: both nodes resolve there and answer --help without a master.
+  for node in cbmpc_controller_node cbmpc_simulator_node; do
+    run() {
+      CMAKE_PREFIX_PATH="$work/prefix" ROS_PACKAGE_PATH="$work/prefix/share" ROS_HOME="$work/ros_home" \
+        ROS_MASTER_URI=http://127.0.0.1:1 PATH="/usr/bin:$PATH" rosrun "$@"
+    }
+    resolved="$(run --prefix echo iwander_cbmpc "$node")"
+    [ "$resolved" = "$work/prefix/lib/iwander_cbmpc/$node" ] ||
+      { echo "rosrun resolved $node to '$resolved'"; exit 1; }
+    run iwander_cbmpc "$node" --help | grep -q "usage: $node" ||
+      { echo "rosrun iwander_cbmpc $node --help gave no usage"; exit 1; }
+    echo "rosrun from the install: $resolved --help ok"
+  done
 fi
