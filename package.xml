@@ -46,6 +46,9 @@
   <exec_depend>rosout</exec_depend>
   <exec_depend>rosbash</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <!-- In a catkin workspace (README): catkin_make_isolated and the ROS_PACKAGE_PATH hook -->
+  <exec_depend>catkin</exec_depend>
+  <exec_depend>ros_environment</exec_depend>
   <!-- The protocol analysis (scripts/analyze_protocol.py, run by scripts/run_protocol.sh) -->
   <exec_depend>python3</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
@@ -60,11 +63,9 @@
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>roscpp_serialization</test_depend>
-  <!-- The workspace tests: a foreign roscore, rosnode, catkin_make_isolated and its setup -->
+  <!-- The workspace tests: a foreign roscore and rosnode, rospack -->
   <test_depend>rosnode</test_depend>
   <test_depend>rospack</test_depend>
-  <test_depend>catkin</test_depend>
-  <test_depend>ros_environment</test_depend>
   <test_depend>clang</test_depend>
   <test_depend>llvm</test_depend>
 

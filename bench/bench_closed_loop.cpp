@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/sim/walker_simulation.h"
+#include "../tools/command_line.h"
 
 namespace {
 
@@ -36,11 +37,9 @@ struct Case {
 
 int main(int argc, char** argv) {
   int seeds = 3;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];

@@ -13,6 +13,7 @@
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/sim/closed_loop.h"
+#include "../tools/command_line.h"
 
 namespace {
 
@@ -55,11 +56,9 @@ void bench(int horizon, int points, int steps) {
 
 int main(int argc, char** argv) {
   int steps = 110;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc) {

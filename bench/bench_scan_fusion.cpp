@@ -20,6 +20,7 @@
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
+#include "../tools/command_line.h"
 
 namespace {
 
@@ -99,11 +100,9 @@ double percentile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
   int iterations = 5000;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--iterations") == 0 && i + 1 < argc) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/sim/campaign.h"
+#include "command_line.h"
 
 namespace {
 
@@ -99,19 +100,14 @@ int main(int argc, char** argv) {
   settings.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out_dir;
   std::string trace_dir;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
-      const auto value = [&]() -> const char* {
-        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
-        return argv[++i];
-      };
+      const auto value = [&] { return iwander_cbmpc::tools::optionValue(argc, argv, i); };
       if (arg == "--episodes") {
         settings.episodes = std::atoi(value());
       } else if (arg == "--seed") {

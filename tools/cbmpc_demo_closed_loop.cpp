@@ -12,6 +12,7 @@
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/sim/closed_loop.h"
+#include "command_line.h"
 
 namespace {
 
@@ -77,11 +78,9 @@ bool runScenario(const Scenario& s, bool quiet) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {

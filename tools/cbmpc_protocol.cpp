@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/sim/protocol.h"
+#include "command_line.h"
 
 namespace {
 
@@ -109,19 +110,14 @@ int main(int argc, char** argv) {
   bool timeseries = true;
   unsigned hw = std::thread::hardware_concurrency();
   int jobs = hw > 0 ? static_cast<int>(hw) : 1;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
-      const auto value = [&]() -> const char* {
-        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
-        return argv[++i];
-      };
+      const auto value = [&] { return iwander_cbmpc::tools::optionValue(argc, argv, i); };
       unsigned long long n = 0;
       if (arg == "--quick") {
         quick = true;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/sim/walker_simulation.h"
+#include "command_line.h"
 
 namespace {
 
@@ -43,19 +44,14 @@ int main(int argc, char** argv) {
   std::string csv_prefix;
   TrialSettings settings;
   bool reverse = false;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
-      const auto value = [&]() -> const char* {
-        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + arg);
-        return argv[++i];
-      };
+      const auto value = [&] { return iwander_cbmpc::tools::optionValue(argc, argv, i); };
       if (arg == "--reverse") {
         reverse = true;
       } else if (arg == "--world") {

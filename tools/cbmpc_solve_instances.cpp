@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/cbmpc.h"
+#include "command_line.h"
 
 namespace {
 
@@ -104,11 +105,9 @@ bool applyOverride(const std::string& assignment, cbmpc_settings& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::cout << kUsage;
-      return 0;
-    }
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::cout << kUsage;
+    return 0;
   }
   // An option in place of a file name is a usage error, not a file to open.
   if (argc < 3 || argv[1][0] == '-' || argv[2][0] == '-') return usage();
