@@ -356,7 +356,22 @@ def declarations(root):
     return declared, mapping, problems
 
 
-def check(usages, declared, mapping, dropped=()):
+def rosdep_map(root):
+    """{key: [Debian packages]} of every key of rosdep/debian.yaml, declared or not: the keys a
+    gap's message can suggest."""
+    keys, key = {}, None
+    for line in (root / "rosdep" / "debian.yaml").read_text().splitlines():
+        m = re.match(r"^([A-Za-z0-9_.+-]+):\s*$", line)
+        if m:
+            key = m.group(1)
+            continue
+        m = re.match(r"^\s+debian:\s*\[([^\]]*)\]", line)
+        if m and key:
+            keys[key] = [p.strip() for p in m.group(1).split(",") if p.strip()]
+    return keys
+
+
+def check(usages, declared, mapping, dropped=(), known=None):
     declared = [(tag, key) for tag, key in declared if key not in dropped]
     errors = []
     for u in usages:
@@ -367,7 +382,7 @@ def check(usages, declared, mapping, dropped=()):
                    if (u.ros_package is None or key == u.ros_package)
                    and (u.ros_package is not None and not u.debs or set(mapping.get(key, [])) & u.debs)}
         if not ok_tags & u.need:
-            candidates = sorted(k for k, debs in mapping.items() if set(debs) & u.debs) or \
+            candidates = sorted(k for k, debs in (known or mapping).items() if set(debs) & u.debs) or \
                 ([u.ros_package] if u.ros_package else [])
             has = sorted({f"<{t}>{k}" for t, k in declared if k in candidates})
             errors.append(f"{u.where}: {u.what} (Debian {', '.join(sorted(u.debs)) or '?'}) needs "
@@ -385,12 +400,13 @@ def main(argv):
     root = pathlib.Path(argv[1]).resolve()
     args = argv[2:]
     declared, mapping, problems = declarations(root)
+    known = {**rosdep_map(root), **mapping}
     usages = resolve(python_usages(root) + cmake_usages(root) + launch_usages(root) + shell_usages(root))
     if args[:1] == ["--self-test"] and len(args) > 1:
         failed = 0
         for key in args[1:]:
-            errors = [e for e in check(usages, declared, mapping, dropped=(key,))
-                      if e not in check(usages, declared, mapping)]
+            errors = [e for e in check(usages, declared, mapping, dropped=(key,), known=known)
+                      if e not in check(usages, declared, mapping, known=known)]
             print(f"without {key}: {len(errors)} gaps found" + "".join(f"\n  {e}" for e in errors[:3]))
             if not errors:
                 print(f"SELF-TEST FAILED: removing {key} from package.xml went unnoticed")
@@ -402,7 +418,7 @@ def main(argv):
     elif args:
         print(f"unknown arguments {args}\n{__doc__}", file=sys.stderr)
         return 2
-    errors = problems + check(usages, declared, mapping, dropped)
+    errors = problems + check(usages, declared, mapping, dropped, known)
     unused = sorted({k for _, k in declared} - {k for k, debs in mapping.items()
                                                 for u in usages if set(debs) & u.debs or u.ros_package == k})
     print(f"check_dependency_closure: {len(usages)} usages, {len(declared)} declarations"
