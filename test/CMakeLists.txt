@@ -146,10 +146,12 @@ if(IWANDER_BUILD_ROS)
     "ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR}" "PATH=/usr/bin:$ENV{PATH}"
     "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost")
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
-          future_stamp admittance_forward_push tf_lost sim_front_cbmpc sim_front_admittance
+          future_stamp admittance_forward_push tf_lost scan_wrong_frame sim_front_cbmpc
+          sim_front_admittance
           sim_corridor_cbmpc sim_corridor_reversed_cbmpc
           fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0
-          fault_valid_beams_10 fault_valid_beams_50 fault_ft_silent fault_wrench_spike
+          fault_valid_beams_10 fault_valid_beams_50 fault_valid_beams_zero_both
+          fault_valid_beams_beyond_max_front_right fault_ft_silent fault_wrench_spike
           fault_clock_jump
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated
           bad_param_row_face)
@@ -189,15 +191,18 @@ if(IWANDER_BUILD_ROS)
   # staleness limit the faults are measured against.
   set_tests_properties(rostest_fault_lidar_silent rostest_fault_lidars_silent
     rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
-    rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
-    rostest_fault_clock_jump PROPERTIES RESOURCE_LOCK simulator_stack)
+    rostest_fault_valid_beams_50 rostest_fault_valid_beams_zero_both
+    rostest_fault_valid_beams_beyond_max_front_right rostest_fault_ft_silent
+    rostest_fault_wrench_spike rostest_fault_clock_jump PROPERTIES RESOURCE_LOCK simulator_stack)
   # Label of the whole-stack runs in the simulator's lockstep, for scripts/run_sanitized_tests.sh
   # (under ASan a run can stall in the lockstep; see there).
   set_property(TEST rostest_sim_front_cbmpc rostest_sim_front_admittance rostest_sim_corridor_cbmpc
     rostest_sim_corridor_reversed_cbmpc rostest_fault_lidar_silent rostest_fault_lidars_silent
     rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
-    rostest_fault_valid_beams_50 rostest_fault_ft_silent rostest_fault_wrench_spike
-    rostest_fault_clock_jump test_network_independence APPEND PROPERTY LABELS simulator_stack)
+    rostest_fault_valid_beams_50 rostest_fault_valid_beams_zero_both
+    rostest_fault_valid_beams_beyond_max_front_right rostest_fault_ft_silent
+    rostest_fault_wrench_spike rostest_fault_clock_jump test_network_independence
+    APPEND PROPERTY LABELS simulator_stack)
 endif()
 
 if(IWANDER_BUILD_ROS)

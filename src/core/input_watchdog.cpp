@@ -91,6 +91,9 @@ SafetyDecision decideSafetyAction(const WatchdogSettings& s, const InputHealth& 
     if (stale(h.scan_age_s[l], s.scan_timeout_s)) {
       lost[l] = true;
       why[l] = ageText(names[l], h.scan_age_s[l]);
+    } else if (!h.scan_rejection[l].empty()) {
+      lost[l] = true;
+      why[l] = std::string(names[l]) + " rejected (" + h.scan_rejection[l] + ")";
     } else if (!(h.scan_valid_fraction[l] >= s.min_valid_beam_fraction)) {
       lost[l] = true;
       char buffer[96];

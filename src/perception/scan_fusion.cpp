@@ -192,6 +192,23 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   selected_.reserve(kInitialPointCapacity);
 }
 
+BeamReading classifyBeam(float range, double range_min, double range_max) {
+  if (std::isnan(range)) return BeamReading::kInvalid;
+  if (std::isinf(range)) return range > 0.0f ? BeamReading::kNoReturn : BeamReading::kTooClose;
+  return range >= range_min && range <= range_max ? BeamReading::kReturn
+                                                  : BeamReading::kOutOfLimits;
+}
+
+double validBeamFraction(const std::vector<float>& ranges, double range_min, double range_max) {
+  if (ranges.empty() || !std::isfinite(range_min) || !std::isfinite(range_max)) return 0.0;
+  std::size_t valid = 0;
+  for (const float r : ranges) {
+    const BeamReading reading = classifyBeam(r, range_min, range_max);
+    valid += reading == BeamReading::kInvalid || reading == BeamReading::kOutOfLimits ? 0 : 1;
+  }
+  return static_cast<double>(valid) / static_cast<double>(ranges.size());
+}
+
 ScanFusion::~ScanFusion() = default;
 ScanFusion::ScanFusion(ScanFusion&&) noexcept = default;
 ScanFusion& ScanFusion::operator=(ScanFusion&&) noexcept = default;

@@ -183,13 +183,25 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     health.tf_available = wrenchInBase(wrench, tf_error);
   }
   for (int l = 0; health.tf_available && l < kLidarCount; ++l) {
-    // A scan the fusion would reject is no view at all: the LiDAR is blind this period.
-    if (last_scan_[l] &&
-        fusion_->check(toScan(*last_scan_[l]), mounts[l]) != perception::ScanError::kOk) {
-      scan_valid_fraction_[l] = 0.0;
+    // A scan from another frame than its LiDAR's mount, or one the fusion would reject, is no
+    // view at all: the LiDAR is blind this period, and the reason is named.
+    if (!last_scan_[l]) continue;
+    scan_rejection_[l] = frameMismatch(last_scan_[l]->header.frame_id, config_.lidar_frames[l]);
+    if (scan_rejection_[l].empty()) {
+      const perception::ScanError error = fusion_->check(toScan(*last_scan_[l]), mounts[l]);
+      if (error != perception::ScanError::kOk) scan_rejection_[l] = perception::toString(error);
+    }
+    if (scan_rejection_[l].empty()) continue;
+    scan_valid_fraction_[l] = 0.0;
+    if (rejection_counted_[l] != last_scan_[l].get()) {
+      rejection_counted_[l] = last_scan_[l].get();
+      ++scans_rejected_[l];
+      ROS_WARN_STREAM_THROTTLE(1.0, "scan of " << config_.lidar_frames[l]
+                                                << " rejected: " << scan_rejection_[l]);
     }
   }
   health.scan_valid_fraction = scan_valid_fraction_;
+  health.scan_rejection = scan_rejection_;
   health.wrench_force_n = std::hypot(wrench.x(), wrench.y());
   health.wrench_torque_nm = std::abs(wrench.z());
   health.max_stamp_lead_s = -std::numeric_limits<double>::infinity();
@@ -227,12 +239,8 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   fusion_->clear();
   for (int l = 0; l < kLidarCount; ++l) {
     if (decision_.action == SafetyAction::kDegrade && l == decision_.lost_lidar) continue;
-    const perception::ScanError error = fusion_->addScan(toScan(*last_scan_[l]), mounts[l]);
-    if (error != perception::ScanError::kOk) {
-      ++scans_rejected_[l];
-      ROS_WARN_STREAM_THROTTLE(1.0, "scan of " << config_.lidar_frames[l] << " rejected: "
-                                               << perception::toString(error));
-    }
+    // Checked above with the same mount: a scan that reaches here is accepted.
+    fusion_->addScan(toScan(*last_scan_[l]), mounts[l]);
   }
   const PointList& obstacles = fusion_->obstacles();
 
@@ -364,6 +372,9 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
     status.add(config_.lidar_frames[l] + " scan rate [Hz]", scan_rate_[l].rate(now));
     status.add(config_.lidar_frames[l] + " scan age [s]", ageOf(scan_received_[l], now));
     status.add(config_.lidar_frames[l] + " scans rejected", scans_rejected_[l]);
+    status.add(config_.lidar_frames[l] + " valid beams [%]", 100.0 * scan_valid_fraction_[l]);
+    status.add(config_.lidar_frames[l] + " last rejection",
+               scan_rejection_[l].empty() ? std::string("none") : scan_rejection_[l]);
   }
   status.add("wrench rate [Hz]", wrench_rate_.rate(now));
   status.add("wrench age [s]", ageOf(wrench_received_, now));

@@ -82,6 +82,10 @@ class ControllerNode {
   nav_msgs::Odometry::ConstPtr last_odom_;
   std::optional<SteadyTime> odom_received_;
   std::array<std::uint64_t, kLidarCount> scans_rejected_{};
+  /// Why the last scan of each LiDAR was rejected (empty: accepted), and which message that
+  /// was: a rejection is counted and logged once per message, not once per period.
+  std::array<std::string, kLidarCount> scan_rejection_;
+  std::array<const sensor_msgs::LaserScan*, kLidarCount> rejection_counted_{};
   /// Valid (non-NaN) beam fraction of the last scan; 0 after the fusion rejected one.
   std::array<double, kLidarCount> scan_valid_fraction_{{1.0, 1.0}};
   /// The most severe action decided since the last /diagnostics report, and why.

@@ -29,11 +29,16 @@ perception::LaserScan toScan(const sensor_msgs::LaserScan& m) {
   return s;
 }
 
+std::string frameMismatch(const std::string& frame_id, const std::string& expected) {
+  const auto bare = [](const std::string& f) {
+    return !f.empty() && f.front() == '/' ? f.substr(1) : f;
+  };
+  if (bare(frame_id) == bare(expected)) return std::string();
+  return "frame_id '" + frame_id + "' is not '" + expected + "'";
+}
+
 double validBeamFraction(const sensor_msgs::LaserScan& m) {
-  if (m.ranges.empty()) return 0.0;
-  std::size_t valid = 0;
-  for (const float r : m.ranges) valid += std::isnan(r) ? 0 : 1;
-  return static_cast<double>(valid) / static_cast<double>(m.ranges.size());
+  return perception::validBeamFraction(m.ranges, m.range_min, m.range_max);
 }
 
 perception::MountPose toMount(const geometry_msgs::Transform& base_from_sensor) {

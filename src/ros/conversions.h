@@ -7,6 +7,8 @@
 #include <geometry_msgs/Wrench.h>
 #include <sensor_msgs/LaserScan.h>
 
+#include <string>
+
 #include "iwander_cbmpc/core/types.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 
@@ -16,7 +18,12 @@ namespace ros_node {
 /// sensor_msgs/LaserScan field by field; the fusion validates it (ScanFusion::check).
 perception::LaserScan toScan(const sensor_msgs::LaserScan& m);
 
-/// Fraction of valid (non-NaN, REP 117) beams [-]; 0 for a scan without beams.
+/// Why a message's frame is not the expected one (tf2 frame ids, a leading '/' ignored); empty
+/// when it is.
+std::string frameMismatch(const std::string& frame_id, const std::string& expected);
+
+/// perception::validBeamFraction of the message against its own range limits [-]: NaN, zeros,
+/// negatives and values beyond range_max are not valid; 0 for a scan without beams.
 double validBeamFraction(const sensor_msgs::LaserScan& m);
 
 /// A LiDAR mount from the tf transform base <- sensor: translation, and the yaw of the sensor's

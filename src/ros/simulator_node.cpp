@@ -16,11 +16,13 @@
 // paced at most at speed_up (<= 10) times real time. lockstep_period_s 0 never waits.
 // Without /use_sim_time it runs on the wall clock and speed_up must be 1.
 //
-// Fault injection (issue 6; rostests test/ros/fault_*.test): ~fault names one fault that
-// starts fault_start_s after the trial start and lasts fault_duration_s; sim/fault_active
-// (Bool, latched) says when. lidar_silent (fault_lidar stops publishing), lidars_silent (both),
-// frozen_stamp (fault_lidar keeps publishing with the stamp of the fault's start),
-// valid_beams (fault_lidar's beams are NaN except a fault_valid_fraction of them, evenly spread),
+// Fault injection (rostests test/ros/fault_*.test): ~fault names one fault that starts
+// fault_start_s after the trial start and lasts fault_duration_s; sim/fault_active (Bool,
+// latched) says when. fault_lidar is front_right, rear_left or both. lidar_silent (fault_lidar
+// stops publishing), lidars_silent (both), frozen_stamp (fault_lidar keeps publishing with the
+// stamp of the fault's start), valid_beams (fault_lidar's beams are spoilt except a
+// fault_valid_fraction of them, evenly spread; fault_invalid_range says with what: nan, zero,
+// negative (-1 m) or beyond_max (range_max + 1 m)),
 // ft_silent (no wrench), wrench_spike (the user's wrench times fault_spike_factor),
 // clock_jump (the clock jumps back by fault_clock_jump_s at the fault's start).
 //
@@ -66,6 +68,7 @@ namespace {
 
 constexpr double kPeriod = 0.025;         // LiDARs, base and user at 40 Hz [s]
 constexpr double kCommandTimeout = 0.25;  // like a base driver: stale cmd_vel stops [s]
+constexpr int kBothLidars = 2;            // ~fault_lidar both
 
 constexpr const char* kUsage =
     "usage: cbmpc_simulator_node [--help] [ROS arguments...]\n"
@@ -106,7 +109,8 @@ struct SimulatorParams {
   double lockstep_period_s = OcpSettings().step_s;  // the controller's T; 0: no lockstep
   double lockstep_timeout_s = 0.5;
   std::string fault = "none";
-  int fault_lidar = 0;  // 0 front-right, 1 rear-left
+  int fault_lidar = 0;  // 0 front-right, 1 rear-left, kBothLidars
+  std::string fault_invalid_range = "nan";
   double fault_start_s = 4.0;
   double fault_duration_s = 2.0;
   double fault_valid_fraction = 0.1;
@@ -149,10 +153,16 @@ SimulatorParams loadParams(const ros::NodeHandle& pnh) {
   }
   std::string lidar = "front_right";
   pnh.param("fault_lidar", lidar, lidar);
-  if (lidar != "front_right" && lidar != "rear_left") {
-    throw std::runtime_error("~fault_lidar must be front_right or rear_left");
+  if (lidar != "front_right" && lidar != "rear_left" && lidar != "both") {
+    throw std::runtime_error("~fault_lidar must be front_right, rear_left or both");
   }
-  p.fault_lidar = lidar == "front_right" ? 0 : 1;
+  p.fault_lidar = lidar == "front_right" ? 0 : lidar == "rear_left" ? 1 : kBothLidars;
+  pnh.param("fault_invalid_range", p.fault_invalid_range, p.fault_invalid_range);
+  static const char* const kInvalidRanges[] = {"nan", "zero", "negative", "beyond_max"};
+  if (std::find(std::begin(kInvalidRanges), std::end(kInvalidRanges), p.fault_invalid_range) ==
+      std::end(kInvalidRanges)) {
+    throw std::runtime_error("~fault_invalid_range must be nan, zero, negative or beyond_max");
+  }
   pnh.param("fault_start_s", p.fault_start_s, p.fault_start_s);
   pnh.param("fault_duration_s", p.fault_duration_s, p.fault_duration_s);
   pnh.param("fault_valid_fraction", p.fault_valid_fraction, p.fault_valid_fraction);
@@ -346,17 +356,23 @@ class SimulatorNode {
     for (int l = 0; l < 2; ++l) {
       sensor_msgs::LaserScan scan =
           toMessage(lidars[l]->scan(world_.world, pose, legs, now_.toSec()), frames[l], now_);
-      const bool hit = fault && (l == params_.fault_lidar || params_.fault == "lidars_silent");
+      const bool hit = fault && (l == params_.fault_lidar || params_.fault_lidar == kBothLidars ||
+                                 params_.fault == "lidars_silent");
       if (hit && (params_.fault == "lidar_silent" || params_.fault == "lidars_silent")) continue;
       if (hit && params_.fault == "frozen_stamp") scan.header.stamp = fault_began_;
       if (hit && params_.fault == "valid_beams") {
         // Exactly ceil(n f) beams stay valid, spread evenly (beam i is kept when the running
         // count ceil((i + 1) f) steps up), so the fraction is known, not drawn.
         const double f = params_.fault_valid_fraction;
+        const std::string& spoil = params_.fault_invalid_range;
+        const float spoilt = spoil == "zero"       ? 0.0f
+                             : spoil == "negative" ? -1.0f
+                             : spoil == "beyond_max" ? scan.range_max + 1.0f
+                                                     : std::numeric_limits<float>::quiet_NaN();
         for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
           const bool keep = std::ceil((static_cast<double>(i) + 1.0) * f - 1e-9) >
                             std::ceil(static_cast<double>(i) * f - 1e-9);
-          if (!keep) scan.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+          if (!keep) scan.ranges[i] = spoilt;
         }
       }
       scan_pub_[l].publish(scan);

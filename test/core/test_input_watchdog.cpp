@@ -54,6 +54,34 @@ TEST(InputWatchdog, StampFromTheFutureBrakes) {
   EXPECT_EQ(decideSafetyAction(WatchdogSettings(), h).action, SafetyAction::kNormal);
 }
 
+TEST(InputWatchdog, ARejectedScanLeavesItsLidarBlindAndNamesTheReason) {
+  InputHealth h = healthy();
+  h.scan_rejection[1] = "frame_id 'laser' is not 'lidar_rear_left'";
+  SafetyDecision d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kDegrade);
+  EXPECT_EQ(d.lost_lidar, 1);
+  EXPECT_NE(d.reason.find("rear-left scan rejected (frame_id 'laser'"), std::string::npos)
+      << d.reason;
+  h.scan_rejection[0] = "range count mismatch";
+  d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kBrake);
+  EXPECT_NE(d.reason.find("front-right scan rejected (range count mismatch)"), std::string::npos)
+      << d.reason;
+  // A stale scan is reported as stale, whatever its content.
+  h.scan_age_s[0] = kInf;
+  d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.reason.find("front-right scan rejected"), std::string::npos) << d.reason;
+}
+
+TEST(InputWatchdog, AScanOfZerosIsBlind) {
+  // The fraction comes from perception::validBeamFraction, for which zeros are no measurement.
+  InputHealth h = healthy();
+  h.scan_valid_fraction = {0.0, 0.0};
+  const SafetyDecision d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kBrake);
+  EXPECT_NE(d.reason.find("blind (0 % valid beams)"), std::string::npos) << d.reason;
+}
+
 TEST(InputWatchdog, StaleOrMissingWrenchBrakes) {
   InputHealth h = healthy();
   h.wrench_age_s = 0.21;  // timeout 0.2 s

@@ -18,6 +18,8 @@
 using iwander_cbmpc::FootprintCbf;
 using iwander_cbmpc::Point2;
 using iwander_cbmpc::PointList;
+using iwander_cbmpc::perception::BeamReading;
+using iwander_cbmpc::perception::classifyBeam;
 using iwander_cbmpc::perception::expectedBeamCount;
 using iwander_cbmpc::perception::FusionSettings;
 using iwander_cbmpc::perception::kScanErrorCount;
@@ -27,6 +29,7 @@ using iwander_cbmpc::perception::ScanError;
 using iwander_cbmpc::perception::ScanFusion;
 using iwander_cbmpc::perception::SelfHitBox;
 using iwander_cbmpc::perception::toString;
+using iwander_cbmpc::perception::validBeamFraction;
 
 namespace {
 
@@ -145,6 +148,35 @@ TEST(FusionSettings, InfiniteBoxBoundsAreAllowed) {
 }
 
 // ---- projection and REP 117 --------------------------------------------------------------
+
+TEST(BeamReading, Rep117AgainstTheScansLimits) {
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(classifyBeam(1.0f, 0.06, 5.0), BeamReading::kReturn);
+  // Limits included; a message carries them as float32, as the ranges.
+  EXPECT_EQ(classifyBeam(0.06f, 0.06f, 5.0f), BeamReading::kReturn);
+  EXPECT_EQ(classifyBeam(5.0f, 0.06, 5.0), BeamReading::kReturn);
+  EXPECT_EQ(classifyBeam(-inf, 0.06, 5.0), BeamReading::kTooClose);
+  EXPECT_EQ(classifyBeam(inf, 0.06, 5.0), BeamReading::kNoReturn);
+  EXPECT_EQ(classifyBeam(std::nanf(""), 0.06, 5.0), BeamReading::kInvalid);
+  EXPECT_EQ(classifyBeam(0.0f, 0.06, 5.0), BeamReading::kOutOfLimits);
+  EXPECT_EQ(classifyBeam(0.05f, 0.06, 5.0), BeamReading::kOutOfLimits);
+  EXPECT_EQ(classifyBeam(-1.0f, 0.06, 5.0), BeamReading::kOutOfLimits);
+  EXPECT_EQ(classifyBeam(5.01f, 0.06, 5.0), BeamReading::kOutOfLimits);
+  EXPECT_EQ(classifyBeam(1.0f, std::nan(""), 5.0), BeamReading::kOutOfLimits);
+}
+
+TEST(BeamReading, ValidFractionCountsWhatTheSensorMeasured) {
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(validBeamFraction({}, 0.06, 5.0), 0.0);
+  EXPECT_EQ(validBeamFraction(std::vector<float>(1081, 0.0f), 0.06, 5.0), 0.0);   // all zeros
+  EXPECT_EQ(validBeamFraction(std::vector<float>(1081, -2.0f), 0.06, 5.0), 0.0);  // negative
+  EXPECT_EQ(validBeamFraction(std::vector<float>(1081, 9.0f), 0.06, 5.0), 0.0);   // > max
+  EXPECT_EQ(validBeamFraction(std::vector<float>(8, inf), 0.06, 5.0), 1.0);       // open space
+  EXPECT_DOUBLE_EQ(validBeamFraction({1.0f, -inf, inf, std::nanf(""), 0.0f, 7.0f, 2.0f, 3.0f},
+                                     0.06, 5.0),
+                   5.0 / 8.0);
+  EXPECT_EQ(validBeamFraction({1.0f, 2.0f}, 0.06, std::numeric_limits<double>::infinity()), 0.0);
+}
 
 TEST(ScanFusion, ExpectedBeamCountByHand) {
   // 1.0 / 0.25 + 0.5 = 4.5 -> 4, + 1 = 5 beams; 1.0 / 0.3 + 0.5 = 3.83 -> 3, + 1 = 4.

@@ -66,6 +66,9 @@ class ScriptedWalker(unittest.TestCase):
         # From silence_after on, scans of the "silent" LiDARs carry this stamp offset instead of
         # going silent (0: really silent). A stamp from the future must brake like a lost scan.
         self.future_stamp = rospy.get_param("~future_stamp", 0.0)
+        # From silence_after on, scans of the "silent" LiDARs keep coming but name this frame
+        # instead of their own ("": really silent): a scan from elsewhere is no view at all.
+        self.wrong_frame = rospy.get_param("~wrong_frame", "")
         # From silence_after on, the wrench arrives in a frame with no transform (TF lost).
         self.lose_wrench_tf = rospy.get_param("~lose_wrench_tf", False)
         self.pubs = {name: rospy.Publisher("scan_" + name, LaserScan, queue_size=1) for name in MOUNTS}
@@ -73,6 +76,7 @@ class ScriptedWalker(unittest.TestCase):
         self.tf = tf2_ros.TransformBroadcaster()  # odom -> base_link from the integrated pose
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd)
         self.diagnostics = {}
+        self.reasons_seen = set()  # every summary /diagnostics gave for the controller
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
         self.start = rospy.get_time()
         self.timer = rospy.Timer(rospy.Duration(0.025), self.tick)  # 40 Hz, the LiDAR rate
@@ -90,6 +94,7 @@ class ScriptedWalker(unittest.TestCase):
         for status in msg.status:
             if "controller" in status.name:
                 self.diagnostics = {kv.key: kv.value for kv in status.values}
+                self.reasons_seen.add(status.message)
 
     def tick(self, event):
         # Integrate over the time that really passed (a starved test process must not move the
@@ -114,11 +119,16 @@ class ScriptedWalker(unittest.TestCase):
         self.tf.sendTransform(t)
         for name, mount in MOUNTS.items():
             stamp = now
+            frame = None
             if name in self.silent and elapsed >= self.silence_after >= 0.0:
-                if self.future_stamp == 0.0:
+                if self.future_stamp == 0.0 and not self.wrong_frame:
                     continue
                 stamp = now + rospy.Duration(self.future_stamp)
-            self.pubs[name].publish(self.scan(name, mount, pose, stamp))
+                frame = self.wrong_frame or None
+            msg = self.scan(name, mount, pose, stamp)
+            if frame:
+                msg.header.frame_id = frame
+            self.pubs[name].publish(msg)
         w = WrenchStamped()
         w.header.stamp = now
         lost = self.lose_wrench_tf and elapsed >= self.silence_after >= 0.0
@@ -179,6 +189,14 @@ class ScriptedWalker(unittest.TestCase):
             reported = float(self.diagnostics.get("lidar_front_right scan rate [Hz]", "nan"))
             self.assertLess(abs(reported - expected_rate), 5.0, "scan rate %s" % reported)
             self.assertEqual(self.diagnostics.get("safety action"), "normal")
+        # Whatever the scenario: the footprint never entered a wall, and /diagnostics named
+        # the expected reason.
+        if self.walls:
+            self.assertGreaterEqual(clearance(pose, self.walls), 0.0, "pose %s" % (pose,))
+        expect_reason = rospy.get_param("~expect_reason", "")
+        if expect_reason:
+            reasons = " | ".join(self.reasons_seen)
+            self.assertIn(expect_reason, reasons, "/diagnostics reasons: %s" % reasons)
         if scenario == "forward_push":
             self.assertGreater(max(c[1] for c in commands), rospy.get_param("~min_peak_vx"))
             self.assertGreater(pose[0], rospy.get_param("~min_travel"))

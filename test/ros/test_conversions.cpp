@@ -55,12 +55,30 @@ TEST(Conversions, ScanFieldByField) {
   EXPECT_DOUBLE_EQ(s.stamp_s, 1234.5);
 }
 
-TEST(Conversions, ValidBeamFractionCountsOnlyNanAsInvalid) {
+TEST(Conversions, ValidBeamFractionIsReturnsTooCloseAndNoReturnAgainstTheMessagesLimits) {
   sensor_msgs::LaserScan m;
   EXPECT_EQ(ros_node::validBeamFraction(m), 0.0);
+  m.range_min = 0.06f;
+  m.range_max = 5.0f;
   const float inf = std::numeric_limits<float>::infinity();
   m.ranges = {1.0f, std::nanf(""), inf, -inf};
   EXPECT_DOUBLE_EQ(ros_node::validBeamFraction(m), 0.75);
+  // A LiDAR reading zeros, negatives or beyond range_max measures nothing.
+  m.ranges = {0.0f, -1.0f, 5.5f, 0.05f, 0.06f, 5.0f};
+  EXPECT_DOUBLE_EQ(ros_node::validBeamFraction(m), 2.0 / 6.0);
+  m.ranges.assign(1081, 0.0f);
+  EXPECT_EQ(ros_node::validBeamFraction(m), 0.0);
+}
+
+TEST(Conversions, FrameMismatchIgnoresOnlyALeadingSlash) {
+  EXPECT_EQ(ros_node::frameMismatch("lidar_front_right", "lidar_front_right"), "");
+  EXPECT_EQ(ros_node::frameMismatch("/lidar_front_right", "lidar_front_right"), "");
+  EXPECT_EQ(ros_node::frameMismatch("lidar_front_right", "/lidar_front_right"), "");
+  EXPECT_EQ(ros_node::frameMismatch("laser", "lidar_front_right"),
+            "frame_id 'laser' is not 'lidar_front_right'");
+  EXPECT_NE(ros_node::frameMismatch("", "lidar_front_right"), "");
+  EXPECT_NE(ros_node::frameMismatch("lidar_rear_left", "lidar_front_right"), "");
+  EXPECT_NE(ros_node::frameMismatch("Lidar_front_right", "lidar_front_right"), "");
 }
 
 TEST(Conversions, MountIsTranslationAndYawOfTheSensorAxis) {

@@ -14,9 +14,10 @@
 //                                                          motion toward the lost LiDAR's corner
 //                                                          and turning are braked (LostLidarGuard)
 //   everything fresh                             kNormal
-// A LiDAR is blind when its last scan has fewer than min_valid_beam_fraction valid (non-NaN)
-// beams, or was rejected as malformed: a fresh scan that sees nothing is no evidence of free
-// space.
+// A LiDAR is blind when its last scan has fewer than min_valid_beam_fraction valid beams
+// (perception::validBeamFraction: returns within the scan's [range_min, range_max], -Inf and
+// +Inf; not NaN, zeros, negatives or values beyond range_max), or was rejected as malformed: a
+// fresh scan that sees nothing is no evidence of free space.
 // The controller's own fallback (solver failure, invalid numbers) brakes as well; the node
 // reports it next to this decision.
 #pragma once
@@ -39,7 +40,8 @@ struct WatchdogSettings {
   double wrench_timeout_s = 0.2;
   /// A stamp more than this ahead of the node's clock is from the future [s].
   double future_tolerance_s = 0.05;
-  /// A scan with fewer valid (non-NaN) beams than this fraction is blind [-]. Not in the paper.
+  /// A scan with fewer valid beams (see the file comment) than this fraction is blind [-]. Not
+  /// in the paper.
   /// With half the beams of a 0.25 deg scan left, a surface is still sampled every 0.5 deg
   /// (4 cm at 5 m), far finer than the 0.10 m thinning.
   double min_valid_beam_fraction = 0.5;
@@ -61,9 +63,12 @@ struct InputHealth {
   bool armed = false;
   std::string not_armed_reason;
   std::array<double, kLidarCount> scan_age_s{};
-  /// Fraction of valid (non-NaN) beams in the last scan of each LiDAR; 0 for a scan the
-  /// fusion rejected as malformed [-].
+  /// Fraction of valid beams (perception::validBeamFraction) in the last scan of each LiDAR; 0
+  /// for a scan the fusion rejected as malformed [-].
   std::array<double, kLidarCount> scan_valid_fraction{{1.0, 1.0}};
+  /// Why the last scan of each LiDAR was rejected (a frame other than its mount's, a malformed
+  /// scan); empty when it was not. A rejected scan leaves its LiDAR blind.
+  std::array<std::string, kLidarCount> scan_rejection;
   double wrench_age_s = 0.0;
   /// Planar force norm and |torque| of the last wrench, base frame [N, N m].
   double wrench_force_n = 0.0;

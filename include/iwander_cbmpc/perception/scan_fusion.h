@@ -136,6 +136,23 @@ constexpr int kScanErrorCount = 8;
 
 const char* toString(ScanError error);
 
+/// What one beam says (REP 117), judged against the scan's own limits.
+enum class BeamReading {
+  kReturn,       ///< finite, within [range_min, range_max]: a measured surface
+  kTooClose,     ///< -Inf: an obstacle nearer than range_min
+  kNoReturn,     ///< +Inf: nothing within range_max
+  kInvalid,      ///< NaN: no measurement
+  kOutOfLimits,  ///< finite outside [range_min, range_max]: a zero, a negative, a value beyond
+                 ///< range_max; no REP 117 meaning, so no measurement either
+};
+BeamReading classifyBeam(float range, double range_min, double range_max);
+
+/// Fraction of the beams that tell something about the surroundings: returns, too-close (-Inf)
+/// and no-return (+Inf) beams. NaN and out-of-limits beams do not: a LiDAR that reads all
+/// zeros (or all beyond range_max) sees nothing, and its scan is no evidence of free space.
+/// 0 for no beam or limits that are not finite.
+double validBeamFraction(const std::vector<float>& ranges, double range_min, double range_max);
+
 /// Beams a scan's angles describe: floor((angle_max - angle_min) / angle_increment + 0.5) + 1.
 /// Only meaningful for finite angles and angle_increment > 0.
 double expectedBeamCount(const LaserScan& scan);
