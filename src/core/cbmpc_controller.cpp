@@ -228,6 +228,11 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
     brake(FallbackReason::kNonFinite, u1, u2);
     return;
   }
+  // SLSQP's iterates can end a rounding step outside the box (1.0000000000000024 m/s against
+  // a 1 m/s limit, found by the C API's property test): the plan is clamped onto the input
+  // limits before it is checked, so what is checked is what is commanded.
+  const Input& limit = settings_.ocp.input_limit;
+  for (Input& u : solution_.inputs) u = u.cwiseMax(-limit).cwiseMin(limit);
   // Never trust the solver's own verdict: roll out and check every exact row here.
   Rollout& rollout = solution_.rollout;
   model_.computeRollout(solution_.inputs, rollout);
@@ -275,8 +280,15 @@ void CbmpcController::brakeOnInvalidInput(const Input& previous, const Input& pr
   brake(FallbackReason::kInvalidInput, previous, previous2);
 }
 
-void CbmpcController::brake(FallbackReason reason, const Input& previous, const Input& previous2) {
+void CbmpcController::brake(FallbackReason reason, const Input& previous_given,
+                            const Input& previous2_given) {
   const int n = settings_.ocp.horizon_steps;
+  // The profile starts from the history as the drive can have followed it: a caller's previous
+  // command beyond the input limits (1e10 m/s through the C API) never moved the walker faster
+  // than the limits, and braking from it would command what no drive may be sent.
+  const Input& limit = settings_.ocp.input_limit;
+  const Input previous = previous_given.cwiseMax(-limit).cwiseMin(limit);
+  const Input previous2 = previous2_given.cwiseMax(-limit).cwiseMin(limit);
   result_.command = brakingCommand(settings_.braking, previous, previous2, settings_.ocp.step_s);
   result_.outcome = StepOutcome::kFallback;
   result_.reason = reason;  // result_.message was set by the caller

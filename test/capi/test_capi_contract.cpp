@@ -14,6 +14,8 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <iomanip>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -715,6 +717,88 @@ TEST(CapiSolveProblem, ReturnsAFullPlanForTheGivenReference) {
   std::vector<double> back(reference.size(), kNaN);
   ASSERT_EQ(cbmpc_get_reference(c.get(), back.data(), back.size()), CBMPC_OK);
   for (std::size_t k = 0; k < reference.size(); ++k) EXPECT_EQ(back[k], reference[k]) << k;
+}
+
+// Values a caller may pass by mistake or malice, and ordinary ones.
+double drawValue(std::mt19937& rng, double ordinary_scale) {
+  static const double kExtremes[] = {0.0, 1e10, -1e10, std::numeric_limits<double>::max(),
+                                     -std::numeric_limits<double>::max(), 1e300, -1e300, kNaN,
+                                     kInf, -kInf, std::numeric_limits<double>::denorm_min(),
+                                     1.0000001, -1.0000001, 1.5000001};
+  if (std::uniform_int_distribution<int>(0, 2)(rng) == 0) {
+    return kExtremes[std::uniform_int_distribution<std::size_t>(0, std::size(kExtremes) - 1)(rng)];
+  }
+  return std::uniform_real_distribution<double>(-ordinary_scale, ordinary_scale)(rng);
+}
+
+// Whatever went in, a command that exists is finite and within the input limits.
+void expectCommandWithinLimits(const cbmpc_controller* c, const cbmpc_settings& s,
+                               const std::string& what) {
+  double u[3] = {kNaN, kNaN, kNaN};
+  if (cbmpc_get_command(c, u) != CBMPC_OK) return;  // no result yet (a refused first call)
+  for (int d = 0; d < 3; ++d) {
+    ASSERT_TRUE(std::isfinite(u[d])) << what << " channel " << d;
+    ASSERT_LE(std::abs(u[d]), s.input_limit[d]) << what << " channel " << d << ": " << u[d];
+  }
+}
+
+TEST(CapiProperty, EveryCommandIsFiniteAndWithinTheInputLimitsForAnyInput) {
+  cbmpc_settings s = testSettings();
+  s.max_solve_time = 0.05;  // the property holds whatever the budget does
+  Handle c = create(s);
+  std::mt19937 rng(20261217);
+  const int n = s.horizon_steps;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> points(2 * std::uniform_int_distribution<int>(0, 6)(rng));
+    for (double& v : points) v = drawValue(rng, 2.0);
+    cbmpc_step_input in = stepInput(drawValue(rng, 80.0));
+    in.wrench[1] = drawValue(rng, 80.0);
+    in.wrench[2] = drawValue(rng, 20.0);
+    for (double& v : in.velocity) v = drawValue(rng, 1.2);
+    in.points = points.empty() ? nullptr : points.data();
+    in.n_points = points.size() / 2;
+    cbmpc_step(c.get(), &in);
+    expectCommandWithinLimits(c.get(), s, "step " + std::to_string(trial));
+
+    std::vector<double> reference = arcReference(n);
+    if (trial % 3 == 0) {
+      for (double& v : reference) v = drawValue(rng, 3.0);
+    }
+    cbmpc_problem p = arcProblem(reference, points);
+    for (double& v : p.previous_input) v = drawValue(rng, 1.2);
+    for (double& v : p.previous_input2) v = drawValue(rng, 1.2);
+    cbmpc_solve_problem(c.get(), &p);
+    expectCommandWithinLimits(c.get(), s, "solve_problem " + std::to_string(trial));
+    std::vector<double> u(3 * static_cast<std::size_t>(n), kNaN);
+    if (cbmpc_get_plan(c.get(), u.data(), u.size()) == CBMPC_OK) {
+      for (std::size_t k = 0; k < u.size(); ++k) {
+        ASSERT_TRUE(std::isfinite(u[k])) << "plan entry " << k << ", trial " << trial;
+        ASSERT_LE(std::abs(u[k]), s.input_limit[k % 3])
+            << "plan entry " << k << ", trial " << trial << ": " << std::setprecision(17) << u[k]
+            << " " << cbmpc_outcome_string(info(c.get()).outcome) << " "
+            << cbmpc_fallback_reason_string(info(c.get()).fallback_reason);
+      }
+    }
+  }
+}
+
+TEST(CapiProperty, BrakingFromAHistoryBeyondTheLimitsStartsAtTheLimits) {
+  const cbmpc_settings s = testSettings();
+  Handle c = create(s);
+  const int n = s.horizon_steps;
+  const std::vector<double> reference(3 * static_cast<std::size_t>(n + 1), 0.0);
+  const std::vector<double> points;
+  cbmpc_problem p = arcProblem(reference, points);
+  p.previous_input[0] = 1e10;
+  p.previous_input2[0] = 1e10;
+  p.previous_input[1] = p.previous_input2[1] = 0.0;
+  p.previous_input[2] = p.previous_input2[2] = 0.0;
+  cbmpc_solve_problem(c.get(), &p);
+  double u[3];
+  ASSERT_EQ(cbmpc_get_command(c.get(), u), CBMPC_OK);
+  EXPECT_LE(u[0], s.input_limit[0]);
+  EXPECT_GE(u[0], s.input_limit[0] - s.braking_deceleration[0] * s.step_time - 1e-9)
+      << "the walker, at most at its limit, slows down from there";
 }
 
 TEST(CapiSolveProblem, LeavesAFreshHandlesHistoryAtRest) {

@@ -102,7 +102,8 @@ class CbmpcController {
  private:
   // `u1`, `u2`: the last two applied commands the braking profile starts from.
   void solveAndCheck(const InputSequence& warm, const Input& u1, const Input& u2);
-  void brake(FallbackReason reason, const Input& previous, const Input& previous2);
+  /// The braking profile from the history (clamped to the input limits) as the result.
+  void brake(FallbackReason reason, const Input& previous_given, const Input& previous2_given);
   void brakeOnInvalidInput(const Input& previous, const Input& previous2);
   // Writes why the points are unusable into message_buffer_; false if they are usable.
   bool invalidObstacles(const PointList& points);
