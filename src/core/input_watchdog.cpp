@@ -1,5 +1,6 @@
 #include "iwander_cbmpc/core/input_watchdog.h"
 
+#include <algorithm>
 #include <cmath>
 #include <array>
 #include <cstdio>
@@ -54,6 +55,30 @@ std::vector<SettingsViolation> WatchdogSettings::validate() const {
   return out;
 }
 
+void PublisherMonitor::onMessage(const std::string& publisher, double now_s) {
+  for (auto& heard : last_heard_) {
+    if (heard.first == publisher) {
+      heard.second = now_s;
+      return;
+    }
+  }
+  last_heard_.emplace_back(publisher, now_s);
+}
+
+std::string PublisherMonitor::conflict(double now_s) const {
+  std::vector<std::string> recent;
+  for (const auto& heard : last_heard_) {
+    if (now_s - heard.second <= window_s_) recent.push_back(heard.first);
+  }
+  if (recent.size() < 2) return std::string();
+  std::sort(recent.begin(), recent.end());
+  std::string names = recent.front();
+  for (std::size_t i = 1; i < recent.size(); ++i) {
+    names += (i + 1 == recent.size() ? " and " : ", ") + recent[i];
+  }
+  return names;
+}
+
 SafetyDecision decideSafetyAction(const WatchdogSettings& s, const InputHealth& h) {
   SafetyDecision d;
   if (!h.armed) {
@@ -64,6 +89,10 @@ SafetyDecision decideSafetyAction(const WatchdogSettings& s, const InputHealth& 
   d.action = SafetyAction::kBrake;
   if (!h.tf_available) {
     d.reason = "transform of a sensor mount missing";
+    return d;
+  }
+  if (!h.input_origin_fault.empty()) {
+    d.reason = "input from an unexpected source: " + h.input_origin_fault;
     return d;
   }
   if (!(h.max_stamp_lead_s <= s.future_tolerance_s)) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "conversions.h"
 #include "iwander_cbmpc/core/braking.h"
@@ -70,12 +71,14 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   // (tens of ms); a control loop wants its inputs as soon as they are sent (seen in the
   // simulator's lockstep, where scans arrived 150-400 ms behind the clock on an idle machine).
   const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();
-  scan_subs_[0] = nh_.subscribe<sensor_msgs::LaserScan>(
-      "scan_front_right", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(0, m); },
-      ros::VoidConstPtr(), no_delay);
-  scan_subs_[1] = nh_.subscribe<sensor_msgs::LaserScan>(
-      "scan_rear_left", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) { onScan(1, m); },
-      ros::VoidConstPtr(), no_delay);
+  using ScanEvent = ros::MessageEvent<sensor_msgs::LaserScan const>;
+  const char* scan_topics[kLidarCount] = {"scan_front_right", "scan_rear_left"};
+  for (int l = 0; l < kLidarCount; ++l) {
+    scan_subs_[l] = nh_.subscribe<sensor_msgs::LaserScan, const ScanEvent&>(
+        scan_topics[l], 1,
+        boost::function<void(const ScanEvent&)>([this, l](const ScanEvent& e) { onScan(l, e); }),
+        ros::VoidConstPtr(), no_delay);
+  }
   wrench_sub_ = nh_.subscribe("wrench", 1, &ControllerNode::onWrench, this, no_delay);
   odom_sub_ = nh_.subscribe("odom", 1, &ControllerNode::onOdometry, this, no_delay);
 
@@ -96,16 +99,19 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   }
 }
 
-void ControllerNode::onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg) {
+void ControllerNode::onScan(int lidar, const ros::MessageEvent<sensor_msgs::LaserScan const>& event) {
+  const sensor_msgs::LaserScan::ConstPtr& msg = event.getConstMessage();
   last_scan_[lidar] = msg;
   scan_received_[lidar] = ros::SteadyTime::now();
+  scan_publishers_[lidar].onMessage(event.getPublisherName(), scan_received_[lidar]->toSec());
   scan_valid_fraction_[lidar] = validBeamFraction(*msg);
   scan_rate_[lidar].tick(*scan_received_[lidar]);
 }
 
-void ControllerNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
-  last_wrench_ = msg;
+void ControllerNode::onWrench(const ros::MessageEvent<geometry_msgs::WrenchStamped const>& event) {
+  last_wrench_ = event.getConstMessage();
   wrench_received_ = ros::SteadyTime::now();
+  wrench_publishers_.onMessage(event.getPublisherName(), wrench_received_->toSec());
   wrench_rate_.tick(*wrench_received_);
 }
 
@@ -124,6 +130,40 @@ bool ControllerNode::lookupMount(const std::string& frame, perception::MountPose
     why = e.what();
     return false;
   }
+}
+
+void ControllerNode::holdMount(int lidar, perception::MountPose& mount, std::string& fault) {
+  // The mounts are bolted on: robot.launch publishes them on /tf_static. Any node may publish
+  // a /tf for the same frames, and tf2 serves the newest, so a later transform that differs
+  // from the first is not believed.
+  constexpr double kMountTolerance = 1e-3;  // [m], [rad]
+  if (!fixed_mount_[lidar]) {
+    fixed_mount_[lidar] = mount;
+    return;
+  }
+  const perception::MountPose& fixed = *fixed_mount_[lidar];
+  const bool moved = !(std::abs(mount.x - fixed.x) <= kMountTolerance &&
+                       std::abs(mount.y - fixed.y) <= kMountTolerance &&
+                       std::abs(mount.z - fixed.z) <= kMountTolerance &&
+                       std::abs(std::remainder(mount.yaw - fixed.yaw, 2.0 * M_PI)) <= kMountTolerance);
+  if (moved && fault.empty()) {
+    std::ostringstream why;
+    why << "mount of " << config_.lidar_frames[lidar] << " moved to (" << mount.x << ", "
+        << mount.y << ", yaw " << mount.yaw << ") from (" << fixed.x << ", " << fixed.y
+        << ", yaw " << fixed.yaw << ")";
+    fault = why.str();
+  }
+  mount = fixed;
+}
+
+std::string ControllerNode::publisherConflict(const SteadyTime& now) const {
+  const char* topics[kLidarCount] = {"scan_front_right", "scan_rear_left"};
+  for (int l = 0; l < kLidarCount; ++l) {
+    const std::string names = scan_publishers_[l].conflict(now.toSec());
+    if (!names.empty()) return std::string(topics[l]) + " published by " + names;
+  }
+  const std::string names = wrench_publishers_.conflict(now.toSec());
+  return names.empty() ? std::string() : "wrench published by " + names;
 }
 
 // The FT sensor's wrench about the base origin in the base frame (conversions.h).
@@ -175,8 +215,13 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
   std::array<perception::MountPose, kLidarCount> mounts;
   std::string tf_error;
   health.tf_available = armed_;
+  health.input_origin_fault = publisherConflict(now);
   for (int l = 0; armed_ && l < kLidarCount; ++l) {
     health.tf_available = health.tf_available && lookupMount(config_.lidar_frames[l], mounts[l], tf_error);
+    if (health.tf_available) holdMount(l, mounts[l], health.input_origin_fault);
+  }
+  if (!health.input_origin_fault.empty()) {
+    ROS_ERROR_STREAM_THROTTLE(1.0, "input from an unexpected source: " << health.input_origin_fault);
   }
   Wrench wrench = Wrench::Zero();
   if (armed_ && health.tf_available && last_wrench_) {

@@ -35,8 +35,8 @@ class ControllerNode {
  private:
   using SteadyTime = ros::SteadyTime;
 
-  void onScan(int lidar, const sensor_msgs::LaserScan::ConstPtr& msg);
-  void onWrench(const geometry_msgs::WrenchStamped::ConstPtr& msg);
+  void onScan(int lidar, const ros::MessageEvent<sensor_msgs::LaserScan const>& event);
+  void onWrench(const ros::MessageEvent<geometry_msgs::WrenchStamped const>& event);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
   /// One control period: step, publish, diagnostics.
   void onControlTick();
@@ -44,6 +44,11 @@ class ControllerNode {
   // One control period; returns the command that goes to the motors (always finite).
   Input controlStep(const SteadyTime& now);
   bool lookupMount(const std::string& frame, perception::MountPose& mount, std::string& why);
+  /// The mount of `lidar` as fixed at its first lookup; a later transform that differs is a
+  /// fault (described in `fault`), and the fixed one stays in use.
+  void holdMount(int lidar, perception::MountPose& mount, std::string& fault);
+  /// Who publishes the scans and the wrench: a conflict on any of them, or "".
+  std::string publisherConflict(const SteadyTime& now) const;
   bool wrenchInBase(Wrench& wrench, std::string& why);
   Input brake() const;
   void publishCommand(const Input& command);
@@ -82,6 +87,9 @@ class ControllerNode {
   nav_msgs::Odometry::ConstPtr last_odom_;
   std::optional<SteadyTime> odom_received_;
   std::array<std::uint64_t, kLidarCount> scans_rejected_{};
+  std::array<std::optional<perception::MountPose>, kLidarCount> fixed_mount_;
+  std::array<PublisherMonitor, kLidarCount> scan_publishers_;
+  PublisherMonitor wrench_publishers_;
   /// Why the last scan of each LiDAR was rejected (empty: accepted), and which message that
   /// was: a rejection is counted and logged once per message, not once per period.
   std::array<std::string, kLidarCount> scan_rejection_;

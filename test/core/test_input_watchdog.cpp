@@ -82,6 +82,31 @@ TEST(InputWatchdog, AScanOfZerosIsBlind) {
   EXPECT_NE(d.reason.find("blind (0 % valid beams)"), std::string::npos) << d.reason;
 }
 
+TEST(InputWatchdog, AnInputFromAnUnexpectedSourceBrakesAndSaysWhich) {
+  InputHealth h = healthy();
+  h.input_origin_fault = "scan_front_right published by /driver and /intruder";
+  const SafetyDecision d = decideSafetyAction(WatchdogSettings(), h);
+  EXPECT_EQ(d.action, SafetyAction::kBrake);
+  EXPECT_NE(d.reason.find("/driver and /intruder"), std::string::npos) << d.reason;
+}
+
+TEST(PublisherMonitor, TwoPublishersWithinTheWindowConflictUntilOneIsSilentForIt) {
+  PublisherMonitor m(1.0);
+  EXPECT_EQ(m.conflict(0.0), "");
+  m.onMessage("/driver", 0.0);
+  m.onMessage("/driver", 0.5);
+  EXPECT_EQ(m.conflict(0.5), "");
+  m.onMessage("/intruder", 0.6);
+  EXPECT_EQ(m.conflict(0.6), "/driver and /intruder");
+  m.onMessage("/driver", 1.0);
+  EXPECT_EQ(m.conflict(1.5), "/driver and /intruder");  // the intruder 0.9 s ago
+  m.onMessage("/driver", 1.7);
+  EXPECT_EQ(m.conflict(1.7), "");  // the intruder silent for 1.1 s
+  m.onMessage("/b", 2.0);
+  m.onMessage("/a", 2.0);
+  EXPECT_EQ(m.conflict(2.0), "/a, /b and /driver");
+}
+
 TEST(InputWatchdog, StaleOrMissingWrenchBrakes) {
   InputHealth h = healthy();
   h.wrench_age_s = 0.21;  // timeout 0.2 s

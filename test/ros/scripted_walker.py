@@ -221,6 +221,11 @@ class ScriptedWalker(unittest.TestCase):
             self.assertGreater(last_before, 0.1, "walker never moved before the silence")
             self.assertLess(speed(after[0]), last_before, "no braking within timeout + one period")
             self.assertLess(speed(commands[-1]), 1e-6, "did not come to rest")
+        elif scenario == "spoofed":
+            # An intruder (spoof_publisher.py) starts once the walker moves: it must brake to rest.
+            speed = lambda c: math.hypot(c[1], c[2])
+            self.assertGreater(max(speed(c) for c in commands), 0.2, "walker never moved")
+            self.assertLess(speed(commands[-1]), 1e-6, "did not come to rest")
         elif scenario == "unarmed":
             self.assertTrue(all(c[1:] == (0.0, 0.0, 0.0) for c in commands), "moved while unarmed")
         else:

@@ -5,6 +5,8 @@
 //   situation                                   action    what the walker does
 //   not armed (bad parameters, not configured)  kStop     zero command
 //   TF of a mount or the FT sensor missing       kBrake    braking profile (core/braking.h)
+//   an input from an unexpected source           kBrake    a second publisher on a safety
+//   (InputHealth::input_origin_fault)                      topic, a LiDAR mount that moved
 //   a stamp from the future                      kBrake
 //   wrench stale or never received               kBrake    the user's intention is unknown
 //   wrench implausible (beyond max force/torque) kBrake    a fall onto the support or a sensor
@@ -74,6 +76,9 @@ struct InputHealth {
   double wrench_force_n = 0.0;
   double wrench_torque_nm = 0.0;
   bool tf_available = false;
+  /// Why an input cannot be trusted to come from its sensor (PublisherMonitor, a mount that
+  /// moved after it was fixed); empty when nothing is wrong.
+  std::string input_origin_fault;
   /// Header stamp minus the node's ROS time, largest over the inputs in use [s].
   double max_stamp_lead_s = 0.0;
 };
@@ -86,6 +91,24 @@ struct SafetyDecision {
 };
 
 SafetyDecision decideSafetyAction(const WatchdogSettings& settings, const InputHealth& health);
+
+/// Who publishes one safety input. ROS 1 has no authentication: any node on the master can
+/// publish on a scan or wrench topic, and a second publisher's messages interleave with the
+/// driver's. Two publishers heard within window_s of each other are a fault until only one
+/// has been heard for window_s.
+class PublisherMonitor {
+ public:
+  explicit PublisherMonitor(double window_s = 1.0) : window_s_(window_s) {}
+  /// A message of `publisher` (its node name) arrived at now_s [s, any monotonic clock].
+  void onMessage(const std::string& publisher, double now_s);
+  /// Empty while at most one publisher was heard in the last window_s; else their names
+  /// ("/driver and /intruder"), sorted.
+  std::string conflict(double now_s) const;
+
+ private:
+  double window_s_;
+  std::vector<std::pair<std::string, double>> last_heard_;  ///< publisher, when
+};
 
 /// What may still move while one LiDAR is lost. The other LiDAR cannot be trusted to see what
 /// the lost one looked after: from the opposite corner, a wall ahead of the lost LiDAR's corner
