@@ -39,7 +39,9 @@ add_test(NAME test_campaign_50
           --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
 # 80-90 s in the plain build, 342 s under ASan + UBSan (with the stall analysis and the path
 # search of unreached episodes) on the 2-core VM: the timeout leaves room for a slower machine.
-set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 900)
+# Two worker threads: not beside the real-time fault rostests (see test_catkin_workspace).
+set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 900
+  RESOURCE_LOCK simulator_stack)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
 iwander_gtest(perception test_scan_fusion iwander_cbmpc_perception)
@@ -89,7 +91,8 @@ set_tests_properties(test_solve_instances PROPERTIES LABELS "integration")
 add_test(NAME test_protocol_quick
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_protocol_quick.py
           $<TARGET_FILE:cbmpc_protocol> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/protocol_quick)
-set_tests_properties(test_protocol_quick PROPERTIES LABELS "integration" TIMEOUT 120)
+set_tests_properties(test_protocol_quick PROPERTIES LABELS "integration" TIMEOUT 120
+  RESOURCE_LOCK simulator_stack)
 add_test(NAME test_analyze_protocol
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_analyze_protocol.py
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/analyze_protocol_fixtures)
@@ -174,8 +177,10 @@ if(IWANDER_BUILD_ROS)
   add_test(NAME test_catkin_workspace
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_catkin_workspace.sh ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/catkin_workspace)
+  # Its build takes both cores for two minutes: never beside the real-time fault rostests
+  # (a loaded machine delays their scans past the staleness limit they are measured against).
   set_tests_properties(test_catkin_workspace PROPERTIES LABELS "integration;catkin_workspace"
-    TIMEOUT 900)
+    TIMEOUT 900 RESOURCE_LOCK simulator_stack)
   # Two rostests again with a hostname that does not resolve and a foreign roscore on 11311.
   add_test(NAME test_network_independence
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_network_independence.sh ${PROJECT_BINARY_DIR}
