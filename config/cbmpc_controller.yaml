@@ -49,6 +49,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   voxel_size: 0.10              # kept points at least this far apart [m]
 #   max_range: 5.0                # [m]
 #   points_per_side: 4            # slots reserved for the nearest points facing each side
+#   max_beams: 4096               # a scan with more beams is rejected (the LiDARs have 1081)
 # watchdog:
 #   scan_timeout_s: 0.1           # a scan older than this is stale (4 periods at 40 Hz) [s]
 #   wrench_timeout_s: 0.2         # [s]

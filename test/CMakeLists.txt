@@ -150,7 +150,7 @@ if(IWANDER_BUILD_ROS)
     "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost")
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
           future_stamp admittance_forward_push tf_lost scan_wrong_frame scan_second_publisher
-          mount_moved sim_front_cbmpc
+          mount_moved future_odom sim_front_cbmpc
           sim_front_admittance
           sim_corridor_cbmpc sim_corridor_reversed_cbmpc
           fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0

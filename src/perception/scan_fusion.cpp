@@ -23,6 +23,7 @@ constexpr std::size_t kInitialPointCapacity = 2 * 2048;
 // bounds it for the worst cloud the validated settings allow.
 constexpr double kMaxVoxelCount = 4194304.0;
 constexpr int kMaxPointsLimit = 10000;
+constexpr int kMaxBeamsLimit = 65536;
 
 void addViolation(std::vector<SettingsViolation>& out, const std::string& key, double value,
                   const std::string& why) {
@@ -45,6 +46,7 @@ const char* toString(ScanError error) {
     case ScanError::kBadAngleIncrement: return "angle_increment not finite and > 0";
     case ScanError::kBadRangeLimits: return "range_min < 0 or range_min > range_max";
     case ScanError::kEmptyRanges: return "no ranges";
+    case ScanError::kTooManyBeams: return "more beams than max_beams";
     case ScanError::kRangeCountMismatch: return "ranges count does not match the angles";
     case ScanError::kIntensityCountMismatch: return "intensities count differs from ranges";
     case ScanError::kInvalidMount: return "mount pose not finite or too far from the base";
@@ -86,6 +88,10 @@ std::vector<SettingsViolation> FusionSettings::validate() const {
   }
   if (!(std::isfinite(too_close_range) && too_close_range >= 0.0)) {
     out.push_back({"too_close_range", "must be finite and >= 0 [m]"});
+  }
+  if (max_beams < 1 || max_beams > kMaxBeamsLimit) {
+    addViolation(out, "max_beams", max_beams,
+                 "must be in [1, " + std::to_string(kMaxBeamsLimit) + "]");
   }
   if (!(std::isfinite(max_mount_offset) && max_mount_offset >= 0.0)) {
     addViolation(out, "max_mount_offset", max_mount_offset, "must be finite and >= 0 [m]");
@@ -226,6 +232,9 @@ ScanError ScanFusion::check(const LaserScan& scan, const MountPose& mount) const
     return ScanError::kBadRangeLimits;
   }
   if (scan.ranges.empty()) return ScanError::kEmptyRanges;
+  if (scan.ranges.size() > static_cast<std::size_t>(settings_.max_beams)) {
+    return ScanError::kTooManyBeams;
+  }
   // +-1 beam: drivers differ on whether angle_max is the last beam or one past it.
   if (!(std::abs(static_cast<double>(scan.ranges.size()) - expectedBeamCount(scan)) <= 1.0)) {
     return ScanError::kRangeCountMismatch;

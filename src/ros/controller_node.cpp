@@ -260,6 +260,11 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     health.max_stamp_lead_s =
         std::max(health.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
   }
+  // Odometry is optional, but one from the future says the clocks disagree, as any other input.
+  if (last_odom_ && messageAge(odom_received_, nullptr) <= kOdometryTimeout) {
+    health.max_stamp_lead_s =
+        std::max(health.max_stamp_lead_s, last_odom_->header.stamp.toSec() - ros_now);
+  }
   decision_ = decideSafetyAction(config_.watchdog, health);
   if (static_cast<int>(decision_.action) > static_cast<int>(worst_action_)) {
     worst_action_ = decision_.action;  // SafetyAction is ordered by severity

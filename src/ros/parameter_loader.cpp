@@ -174,6 +174,7 @@ std::vector<Entry> table() {
       doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
       intEntry("fusion/points_per_side",
                [](NodeConfig& c) -> int& { return c.fusion.points_per_side; }),
+      intEntry("fusion/max_beams", [](NodeConfig& c) -> int& { return c.fusion.max_beams; }),
       // One self-hit box in the base frame (the user's legs, frame struts): [x_min, y_min,
       // x_max, y_max] [m], all heights.
       {"fusion/self_hit_box",

@@ -110,6 +110,8 @@ TEST(FusionSettings, EachInvalidFieldIsReportedUnderItsKey) {
       {"max_range", [](FusionSettings& s) { s.max_range = kInf; }},
       {"max_mount_offset", [](FusionSettings& s) { s.max_mount_offset = -0.1; }},
       {"max_mount_offset", [](FusionSettings& s) { s.max_mount_offset = kNaN; }},
+      {"max_beams", [](FusionSettings& s) { s.max_beams = 0; }},
+      {"max_beams", [](FusionSettings& s) { s.max_beams = 65537; }},
       {"self_hit_boxes[1].max[0]",
        [](FusionSettings& s) {
          s.self_hit_boxes.resize(2);
@@ -320,6 +322,8 @@ TEST(ScanFusion, EachMalformedKindIsRejectedWholeUnderItsOwnError) {
        [](LaserScan& s, MountPose&) { s.intensities.assign(s.ranges.size() - 1, 100.0f); }},
       {"intensities 1 long", ScanError::kIntensityCountMismatch,
        [](LaserScan& s, MountPose&) { s.intensities.assign(s.ranges.size() + 1, 100.0f); }},
+      {"more beams than max_beams", ScanError::kTooManyBeams,
+       [](LaserScan& s, MountPose&) { s = makeScan(-0.5, 1e-4, std::vector<float>(4097, 1.5f)); }},
       {"mount yaw NaN", ScanError::kInvalidMount,
        [](LaserScan&, MountPose& m) { m.yaw = kNaN; }},
       {"mount z inf", ScanError::kInvalidMount, [](LaserScan&, MountPose& m) { m.z = kInf; }},

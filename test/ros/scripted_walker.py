@@ -16,6 +16,7 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import TransformStamped, Twist, WrenchStamped
 from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 A, B = 0.45, 0.40  # footprint half-length, half-width [m]
@@ -69,6 +70,11 @@ class ScriptedWalker(unittest.TestCase):
         # From silence_after on, scans of the "silent" LiDARs keep coming but name this frame
         # instead of their own ("": really silent): a scan from elsewhere is no view at all.
         self.wrong_frame = rospy.get_param("~wrong_frame", "")
+        # Odometry of the integrated pose (twist: the command followed), if publish_odom; from
+        # silence_after on stamped odom_future_stamp ahead.
+        self.publish_odom = rospy.get_param("~publish_odom", False)
+        self.odom_future_stamp = rospy.get_param("~odom_future_stamp", 0.0)
+        self.odom_pub = rospy.Publisher("odom", Odometry, queue_size=1)
         # From silence_after on, the wrench arrives in a frame with no transform (TF lost).
         self.lose_wrench_tf = rospy.get_param("~lose_wrench_tf", False)
         self.pubs = {name: rospy.Publisher("scan_" + name, LaserScan, queue_size=1) for name in MOUNTS}
@@ -117,6 +123,17 @@ class ScriptedWalker(unittest.TestCase):
         t.transform.translation.x, t.transform.translation.y = pose[0], pose[1]
         t.transform.rotation.z, t.transform.rotation.w = math.sin(pose[2] / 2), math.cos(pose[2] / 2)
         self.tf.sendTransform(t)
+        if self.publish_odom:
+            odom = Odometry()
+            odom.header.stamp = now
+            if elapsed >= self.silence_after >= 0.0:
+                odom.header.stamp = now + rospy.Duration(self.odom_future_stamp)
+            odom.header.frame_id, odom.child_frame_id = "odom", "base_link"
+            odom.pose.pose.position.x, odom.pose.pose.position.y = pose[0], pose[1]
+            odom.pose.pose.orientation = t.transform.rotation
+            odom.twist.twist.linear.x, odom.twist.twist.linear.y = vx, vy
+            odom.twist.twist.angular.z = wz
+            self.odom_pub.publish(odom)
         for name, mount in MOUNTS.items():
             stamp = now
             frame = None

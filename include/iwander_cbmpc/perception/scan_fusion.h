@@ -116,6 +116,9 @@ struct FusionSettings {
   /// angle keeps the fan, so the corner cannot move toward any direction the sensor called
   /// too close.
   double too_close_angular_spacing = 0.26;
+  /// A scan with more beams than this is rejected whole [-]. Not in the paper: its LiDARs have
+  /// 1081 (270 deg at 0.25 deg); a scan of a million beams would take the control period.
+  int max_beams = 4096;
 
   /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]").
   std::vector<SettingsViolation> validate() const;
@@ -128,11 +131,12 @@ enum class ScanError : int {
   kBadAngleIncrement,       ///< angle_increment <= 0 or not finite
   kBadRangeLimits,          ///< range_min < 0 or range_min > range_max
   kEmptyRanges,             ///< no beam
+  kTooManyBeams,            ///< more beams than FusionSettings::max_beams
   kRangeCountMismatch,      ///< ranges.size() differs by more than 1 from the angles' count
   kIntensityCountMismatch,  ///< intensities non-empty and of another size than ranges
   kInvalidMount,            ///< mount not finite or farther than max_mount_offset
 };
-constexpr int kScanErrorCount = 8;
+constexpr int kScanErrorCount = 9;
 
 const char* toString(ScanError error);
 
