@@ -43,6 +43,7 @@ add_library(iwander_cbmpc_core
   src/core/variable_admittance.cpp
   src/core/metrics.cpp
   src/core/input_watchdog.cpp
+  src/core/safe_envelope.cpp
 )
 add_library(iwander_cbmpc::core ALIAS iwander_cbmpc_core)
 target_include_directories(iwander_cbmpc_core PUBLIC

@@ -17,7 +17,7 @@ endfunction()
 
 foreach(suite test_kinematics test_footprint_cbf test_admittance_reference test_ocp_model
         test_settings test_braking test_cbmpc_controller test_variable_admittance test_metrics
-        test_input_watchdog)
+        test_input_watchdog test_safe_envelope)
   iwander_gtest(core ${suite} iwander_cbmpc_core)
 endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.
@@ -158,7 +158,7 @@ if(IWANDER_BUILD_ROS)
           fault_valid_beams_beyond_max_front_right fault_ft_silent fault_wrench_spike
           fault_clock_jump
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated
-          bad_param_row_face)
+          bad_param_row_face bad_param_unsafe_envelope)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results

@@ -3,10 +3,13 @@
 #include <ros/param.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
+
+#include "iwander_cbmpc/core/safe_envelope.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -260,6 +263,14 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   add("baseline/", validate(c.admittance_baseline));
   add("fusion/", c.fusion.validate());
   add("watchdog/", c.watchdog.validate());
+  // Only values each struct accepts are judged against the envelope: one reason per field.
+  if (result.errors.empty()) {
+    for (const auto& x : checkSafeEnvelope(c.cbmpc, c.watchdog, c.rate_hz)) {
+      std::string key = x.key;
+      std::replace(key.begin(), key.end(), '.', '/');
+      result.errors.push_back("~" + key + ": " + x.message);
+    }
+  }
 
   for (const Entry& e : entries) result.effective.push_back(e.key + " = " + e.show(c));
   return result;
