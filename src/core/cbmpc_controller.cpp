@@ -152,6 +152,15 @@ const StepResult& CbmpcController::step(const StepInput& input) {
       data_.barrier_floor[i] = std::min(h0, settings_.ocp.safety_margin);
     }
     solveAndCheck(warm_, previous_input_, previous_input2_);
+    if (result_.outcome != StepOutcome::kFallback && solution_.anchor_plan &&
+        solution_.status == SolveStatus::kTimeLimit) {
+      // Out of time, the last exactly feasible plan is at best a partial answer and at worst
+      // the shifted plan of earlier steps: the user's intention of then. Replayed step after
+      // step it kept the walker rolling for 2 s after the user let go. On the walker the safe
+      // default is to slow down within the base's limits; solve() (the benchmark) keeps it.
+      setMessage("time limit: braking instead of replaying the last feasible plan");
+      brake(FallbackReason::kTimeLimit, previous_input_, previous_input2_);
+    }
   }
 
   if (result_.outcome == StepOutcome::kFallback) {

@@ -337,6 +337,39 @@ TEST(CbmpcController, OutOfTimeUsesTheLastExactlyFeasiblePlan) {
   EXPECT_EQ(braked.reason, FallbackReason::kTimeLimit);
 }
 
+TEST(CbmpcController, OutOfTimeInStepBrakesWithinTheLimitsAndStopsWhenTheUserLetsGo) {
+  // Every solve runs out of time. The walker was moving at 0.5 m/s and the user lets go: it
+  // must come to rest along the braking profile (never faster, never a jump the base cannot
+  // follow), not replay a plan (the zero warm start would be a 0.5 m/s step to rest).
+  CbmpcSettings s;
+  s.solver.max_solve_time_s = 1e-9;
+  CbmpcController c(s);
+  c.recordAppliedCommand(Input(0.5, 0.0, 0.0));
+  c.recordAppliedCommand(Input(0.5, 0.0, 0.0));
+  StepInput in = forwardPush(0.0);
+  const double t = s.ocp.step_s;
+  double speed = 0.5;
+  double accel = 0.0;
+  int at_rest = -1;
+  for (int k = 0; k < 30; ++k) {
+    in.velocity = c.previousCommand();
+    const StepResult& r = c.step(in);
+    EXPECT_EQ(r.outcome, StepOutcome::kFallback) << k;
+    EXPECT_EQ(r.reason, FallbackReason::kTimeLimit) << k;
+    const double a = (r.command.x() - speed) / t;
+    EXPECT_LE(r.command.x(), speed + 1e-12) << k;
+    EXPECT_GE(a, -s.braking.deceleration.x() - 1e-9) << k;
+    if (k > 0) {
+      EXPECT_LE(std::abs(a - accel) / t, s.braking.jerk.x() + 1e-6) << k;
+    }
+    speed = r.command.x();
+    accel = a;
+    if (at_rest < 0 && speed == 0.0) at_rest = k;
+  }
+  ASSERT_GE(at_rest, 0) << "never came to rest";
+  EXPECT_LE(at_rest * t, 1.0) << "0.5 m/s at 1 m/s^2 with a 4 m/s^3 ramp stops in under 1 s";
+}
+
 }  // namespace
 
 namespace {
