@@ -94,7 +94,7 @@ class ControllerNode {
   /// was: a rejection is counted and logged once per message, not once per period.
   std::array<std::string, kLidarCount> scan_rejection_;
   std::array<const sensor_msgs::LaserScan*, kLidarCount> rejection_counted_{};
-  /// Valid (non-NaN) beam fraction of the last scan; 0 after the fusion rejected one.
+  /// perception::validBeamFraction of the last scan; 0 while it is rejected.
   std::array<double, kLidarCount> scan_valid_fraction_{{1.0, 1.0}};
   /// The most severe action decided since the last /diagnostics report, and why.
   SafetyAction worst_action_ = SafetyAction::kNormal;
