@@ -70,7 +70,7 @@ find_package(Threads REQUIRED)
 target_sources(iwander_cbmpc_sim PRIVATE src/sim/protocol.cpp src/sim/campaign.cpp
   src/sim/stall_analysis.cpp)
 target_link_libraries(iwander_cbmpc_sim PUBLIC ${CMAKE_THREAD_LIBS_INIT})
-target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_perception PRIVATE yaml-cpp)
+target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_supervisor PRIVATE yaml-cpp)
 set_target_properties(iwander_cbmpc_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME iwander_cbmpc_sim)
 iwander_warnings(iwander_cbmpc_sim)
 
@@ -84,6 +84,16 @@ target_link_libraries(iwander_cbmpc_perception
 set_target_properties(iwander_cbmpc_perception PROPERTIES
   EXPORT_NAME perception OUTPUT_NAME iwander_cbmpc_perception)
 iwander_warnings(iwander_cbmpc_perception)
+
+# ---- ROS-free control-period supervisor: the one period the node, the trials and the fuzz
+# harness all run (checks, safety action, deadline, backup, command history) ----------------
+add_library(iwander_cbmpc_supervisor src/supervisor/control_period_supervisor.cpp
+  src/supervisor/obstacle_aware_brake.cpp src/supervisor/solve_latency_injection.cpp)
+add_library(iwander_cbmpc::supervisor ALIAS iwander_cbmpc_supervisor)
+target_link_libraries(iwander_cbmpc_supervisor PUBLIC iwander_cbmpc_core iwander_cbmpc_perception)
+set_target_properties(iwander_cbmpc_supervisor PROPERTIES
+  EXPORT_NAME supervisor OUTPUT_NAME iwander_cbmpc_supervisor)
+iwander_warnings(iwander_cbmpc_supervisor)
 
 # ---- C API ----------------------------------------------------------------------------------
 add_library(iwander_cbmpc_capi SHARED src/capi/cbmpc.cpp)
@@ -112,8 +122,7 @@ if(IWANDER_BUILD_ROS)
   add_executable(cbmpc_controller_node
     src/ros/controller_node_main.cpp src/ros/controller_node.cpp src/ros/conversions.cpp
     src/ros/parameter_loader.cpp src/ros/marker_builder.cpp)
-  target_link_libraries(cbmpc_controller_node PRIVATE iwander_cbmpc_core iwander_cbmpc_perception
-    PkgConfig::ROS)
+  target_link_libraries(cbmpc_controller_node PRIVATE iwander_cbmpc_supervisor PkgConfig::ROS)
   set_target_properties(cbmpc_controller_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_controller_node)
   add_executable(cbmpc_simulator_node src/ros/simulator_node.cpp src/ros/world_markers.cpp)
@@ -184,7 +193,8 @@ if(IWANDER_BUILD_FUZZERS)
 endif()
 
 # ---- install and export ---------------------------------------------------------------------
-install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception iwander_cbmpc_capi
+install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception
+  iwander_cbmpc_supervisor iwander_cbmpc_capi
   EXPORT iwander_cbmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

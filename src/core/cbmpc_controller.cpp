@@ -130,6 +130,15 @@ bool CbmpcController::invalidObstacles(const PointList& points) {
 const StepResult& CbmpcController::step(const StepInput& input) {
   const auto start = Clock::now();
   const int n = settings_.ocp.horizon_steps;
+  if (input.applied_history) {
+    const Input& u1 = (*input.applied_history)[0];
+    const Input& u2 = (*input.applied_history)[1];
+    // The warm start is this controller's own plan shifted: it assumed its command was applied.
+    if (!(u1 == previous_input_)) std::fill(warm_.begin(), warm_.end(), Input::Zero());
+    previous_input_ = u1.allFinite() ? u1 : Input::Zero();
+    previous_input2_ = u2.allFinite() ? u2 : Input::Zero();
+  }
+  solver_->setDeadline(input.deadline ? *input.deadline : SteadyClock::time_point::max());
   bool invalid = true;
   if (!input.wrench.allFinite()) setMessage("wrench is not finite");
   else if (!input.velocity.allFinite()) setMessage("measured velocity is not finite");
@@ -179,6 +188,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
 const StepResult& CbmpcController::solve(const OcpData& data, const InputSequence& warm) {
   const auto start = Clock::now();
   const int n = settings_.ocp.horizon_steps;
+  solver_->setDeadline(SteadyClock::time_point::max());
   data_ = data;
   // The braking profile of an invalid problem starts from the problem's own history; the
   // controller's history is never touched here.

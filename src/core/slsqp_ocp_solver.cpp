@@ -167,8 +167,16 @@ class SlsqpOcpSolver final : public OcpSolver {
   SlsqpOcpSolver(const SlsqpOcpSolver&) = delete;
   SlsqpOcpSolver& operator=(const SlsqpOcpSolver&) = delete;
 
+  void setDeadline(Clock::time_point deadline) override { deadline_ = deadline; }
+
   void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
     start_ = Clock::now();
+    stop_at_ = deadline_;
+    if (std::isfinite(settings_.max_solve_time_s) &&
+        settings_.max_solve_time_s < std::chrono::duration<double>(deadline_ - start_).count()) {
+      stop_at_ = start_ + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(settings_.max_solve_time_s));
+    }
     data_ = &data;
     sol.status = SolveStatus::kNumericalFailure;
     sol.message.clear();
@@ -311,6 +319,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   static double objective(unsigned nx, const double* x, double* grad, void* self_ptr) {
     auto* self = static_cast<SlsqpOcpSolver*>(self_ptr);
     ++self->evaluations_;
+    self->stopIfLate();
     self->decode(nx, x);
     const bool with_slack = nx == static_cast<unsigned>(4 * self->n_);
     const double j = self->model_.cost(*self->data_, self->inputs_, self->slack_, self->rollout_,
@@ -331,6 +340,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   static void constraints(unsigned m, double* result, unsigned nx, const double* x, double* grad,
                           void* self_ptr) {
     auto* self = static_cast<SlsqpOcpSolver*>(self_ptr);
+    self->stopIfLate();
     self->decode(nx, x);
     const int n = self->n_;
     const bool with_slack = nx == static_cast<unsigned>(4 * n);
@@ -502,10 +512,12 @@ class SlsqpOcpSolver final : public OcpSolver {
       nlopt_set_lower_bounds(opt, bounds_scratch_.data());
     }
     nlopt_set_maxtime(opt, std::max(remainingTime(), 1e-4));
+    running_ = opt;
     encode(inputs_, slack_, x_.data());
     last_nx_ = 0;  // force a fresh decode
     double f = 0.0;
     const nlopt_result result = nlopt_optimize(opt, x_.data(), &f);
+    running_ = nullptr;
     sol.inner_solves += 1;
     sol.max_working_rows = std::max(sol.max_working_rows, static_cast<int>(cbf_rows_.size()));
     last_nx_ = 0;
@@ -513,6 +525,11 @@ class SlsqpOcpSolver final : public OcpSolver {
     if (!with_slack) std::fill(slack_.begin(), slack_.end(), 0.0);
     bool finite = std::isfinite(f);
     for (const Input& u : inputs_) finite = finite && u.allFinite();
+    if (result == NLOPT_MAXTIME_REACHED || result == NLOPT_FORCED_STOP) {
+      sol.status = SolveStatus::kTimeLimit;
+      sol.message = "solve time budget used up";
+      return false;
+    }
     if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) {
       // nlopt_result_to_string() returns a short static name; the assignment fits the
       // message's reserved capacity.
@@ -522,11 +539,6 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
     if (!finite) {
       sol.message = "SLSQP returned non-finite numbers";
-      return false;
-    }
-    if (result == NLOPT_MAXTIME_REACHED) {
-      sol.status = SolveStatus::kTimeLimit;
-      sol.message = "solve time budget used up";
       return false;
     }
     return true;
@@ -813,9 +825,16 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // ---- bookkeeping ------------------------------------------------------------------------
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-  double remainingTime() const { return settings_.max_solve_time_s - elapsed(); }
+  // The earlier of the budget and the caller's deadline (stop_at_). NLopt checks its maxtime
+  // only between SLSQP iterations, and one iteration with many rows can take tens of ms: the
+  // callbacks check the clock too and stop the run (nlopt_force_stop) once it is late.
+  double remainingTime() const {
+    return std::chrono::duration<double>(stop_at_ - Clock::now()).count();
+  }
   bool timeUp() const { return remainingTime() <= 0.0; }
+  void stopIfLate() {
+    if (running_ != nullptr && Clock::now() >= stop_at_) nlopt_force_stop(running_);
+  }
 
   void finish(OcpSolution& sol, const InputSequence& inputs) {
     sol.inputs = inputs;
@@ -844,6 +863,9 @@ class SlsqpOcpSolver final : public OcpSolver {
 
   const OcpData* data_ = nullptr;
   Clock::time_point start_;
+  Clock::time_point deadline_ = Clock::time_point::max();  ///< setDeadline()
+  Clock::time_point stop_at_;     ///< this solve's end: the earlier of budget and deadline
+  nlopt_opt running_ = nullptr;   ///< the SLSQP run in progress, for nlopt_force_stop
   int evaluations_ = 0;
 
   InputSequence inputs_;

@@ -1,15 +1,12 @@
 #include "iwander_cbmpc/sim/walker_simulation.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
-#include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/core/footprint_cbf.h"
-#include "iwander_cbmpc/core/variable_admittance.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/sim/lidar_sim.h"
 #include "iwander_cbmpc/sim/omni_base.h"
@@ -121,11 +118,19 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
   constexpr int kSubsteps = 4;  // LiDARs and base at 40 Hz, the controller at 1 / T
   const double dt = period / kSubsteps;
 
-  CbmpcController cbmpc(s.cbmpc);
-  VariableAdmittance baseline(s.admittance, s.cbmpc.footprint, s.cbmpc.ocp.input_limit);
+  supervisor::SupervisorConfig config;
+  config.controller = s.controller == ControllerKind::kCbmpc ? supervisor::ControllerKind::kCbmpc
+                                                              : supervisor::ControllerKind::kAdmittance;
+  config.cbmpc = s.cbmpc;
+  config.admittance = s.admittance;
+  config.supervisor = s.supervisor;
+  config.timing = supervisor::TimingMode::kSimulated;
+  config.latency_injection = s.latency_injection;
+  config.latency_injection.seed = s.latency_injection.seed * 7919u + s.seed;
   const FootprintCbf cbf(s.cbmpc.footprint);
   const LegModel legs;
-  perception::ScanFusion fusion(fusionFor(s, legs));
+  config.fusion = fusionFor(s, legs);
+  supervisor::ControlPeriodSupervisor period_supervisor(config);
   LidarSim front(frontRightLidar(), s.seed * 2u + 1u);
   LidarSim rear(rearLeftLidar(), s.seed * 2u + 2u);
   SimulatedUserSettings user_settings = s.user;
@@ -171,35 +176,48 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
   record(sample);
 
   for (int k = 0; k < periods && !user.reachedGoal(); ++k) {
-    fusion.clear();
-    fusion.addScan(front.scan(obstacles_world, base.pose(), legs, t), front.settings().mount);
-    fusion.addScan(rear.scan(obstacles_world, base.pose(), legs, t), rear.settings().mount);
-    const PointList& points = fusion.obstacles();
+    // Simulated sensors are fresh, from their own frames, and the only publishers.
+    const perception::LaserScan front_scan = front.scan(obstacles_world, base.pose(), legs, t);
+    const perception::LaserScan rear_scan = rear.scan(obstacles_world, base.pose(), legs, t);
+    supervisor::PeriodInput in;
+    in.armed = true;
+    in.tf_available = true;
+    in.lidars[0].scan = &front_scan;
+    in.lidars[0].mount = front.settings().mount;
+    in.lidars[1].scan = &rear_scan;
+    in.lidars[1].mount = rear.settings().mount;
+    for (supervisor::LidarInput& lidar : in.lidars) {
+      lidar.sequence = static_cast<std::uint64_t>(k) + 1;
+      lidar.age_s = 0.0;
+    }
+    in.wrench = wrench;
+    in.wrench_age_s = 0.0;
+    in.measured_velocity = base.velocity();
+    const supervisor::PeriodResult& period = period_supervisor.runPeriod(in);
+    command = period.command;
     sample = TrialSample();
+    sample.solve_time_ms = 1e3 * period.solve_time_s;
+    r.solve_times_ms.push_back(sample.solve_time_ms);
     if (s.controller == ControllerKind::kCbmpc) {
-      StepInput in;
-      in.wrench = wrench;
-      in.velocity = base.velocity();
-      in.obstacles = points;
-      const StepResult& step = cbmpc.step(in);
-      command = step.command;
-      r.max_slack = std::max(r.max_slack, step.max_slack);
-      sample.slack = step.max_slack;
-      sample.solve_time_ms = 1e3 * step.solve_time_s;
-      sample.active_faces = guardedFaces(cbf, points);
-      if (step.outcome == StepOutcome::kFallback) {
+      const double slack = period.step != nullptr && period.outcome != supervisor::PeriodOutcome::kDeadlineMissed
+                               ? period.step->max_slack
+                               : 0.0;
+      r.max_slack = std::max(r.max_slack, slack);
+      sample.slack = slack;
+      sample.active_faces = guardedFaces(cbf, *period.obstacles);
+      if (period.outcome == supervisor::PeriodOutcome::kControllerFallback) {
         ++r.fallbacks;
         sample.fallback = true;
-        r.last_fallback = std::string(toString(step.reason)) + ": " + step.message;
+        r.last_fallback = period.message;
       }
-      r.solve_times_ms.push_back(sample.solve_time_ms);
-    } else {
-      const auto started = std::chrono::steady_clock::now();
-      command = baseline.step(base.velocity(), wrench, points, period);
-      sample.solve_time_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
-              .count();
-      r.solve_times_ms.push_back(sample.solve_time_ms);
+    }
+    if (period.outcome == supervisor::PeriodOutcome::kDeadlineMissed) {
+      ++r.deadline_misses;
+      sample.deadline_missed = true;
+      if (period.backup == supervisor::Backup::kShiftedPlan) ++r.shifted_plan_periods;
+    }
+    if (period.backup == supervisor::Backup::kObstacleAwareBrake && !period.brake.keeps_floor) {
+      ++r.brakes_below_floor;
     }
     sample.command = command;
     for (int j = 0; j < kSubsteps; ++j) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Fails if a ROS header is included anywhere in the ROS-free trees (core, sim, perception, C API,
-tools).
+"""Fails if a ROS header is included anywhere in the ROS-free trees (core, sim, perception,
+supervisor, C API, tools).
 
 Debian installs ROS headers into /usr/include, so a stray include would compile silently; this
 test is what keeps the algorithm core free of ROS. Usage: check_ros_free.py SOURCE_DIR
@@ -10,7 +10,8 @@ import re
 import sys
 
 ROS_FREE = ["include/iwander_cbmpc/core", "include/iwander_cbmpc/sim", "include/iwander_cbmpc/cbmpc.h",
-            "include/iwander_cbmpc/perception", "src/core", "src/sim", "src/perception", "src/capi",
+            "include/iwander_cbmpc/perception", "include/iwander_cbmpc/supervisor", "src/core",
+            "src/supervisor", "src/sim", "src/perception", "src/capi",
             "tools", "bench"]
 # Headers of ROS 1 packages as Debian ships them.
 ROS_INCLUDE = re.compile(

@@ -3,7 +3,9 @@
 // and the braking fallback whenever the plan cannot be trusted.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,13 @@ struct StepInput {
   Wrench wrench = Wrench::Zero();        ///< user wrench on the base [N, N, N m]
   Input velocity = Input::Zero();        ///< measured base velocity, body frame [m/s, m/s, rad/s]
   PointList obstacles;                   ///< at most ocp.max_obstacles points [m]
+  /// The last two commands the motors got (u_{-1}, u_{-2}), when the caller keeps the command
+  /// history (supervisor/): then it is the only one, and a history other than the controller's
+  /// own last command drops the warm start. Unset: the controller's own history.
+  std::optional<std::array<Input, 2>> applied_history;
+  /// The solve ends by this steady-clock instant (OcpSolver::setDeadline); unset: only
+  /// solver.max_solve_time_s bounds it.
+  std::optional<SteadyClock::time_point> deadline;
 };
 
 struct StepResult {

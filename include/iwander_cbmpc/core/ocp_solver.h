@@ -2,6 +2,7 @@
 // can put a failing or lying solver behind it and watch the controller's re-check and fallback.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,7 +15,7 @@ namespace iwander_cbmpc {
 enum class SolveStatus {
   kConverged,         ///< the working set settled and the plan passed the exact check
   kOuterLimit,        ///< the working set did not settle within max_outer_iterations
-  kTimeLimit,         ///< max_solve_time_s ran out
+  kTimeLimit,         ///< max_solve_time_s ran out, or the caller's deadline passed
   kNumericalFailure,  ///< NLopt failed or returned non-finite numbers
 };
 
@@ -40,11 +41,17 @@ struct OcpSolution {
   double max_multiplier_sum = 0.0;
 };
 
+using SteadyClock = std::chrono::steady_clock;
+
 class OcpSolver {
  public:
   virtual ~OcpSolver() = default;
   /// Solves `data` from the warm start `warm` (N inputs). Never throws.
   virtual void solve(const OcpData& data, const InputSequence& warm, OcpSolution& solution) = 0;
+  /// The solves that follow end by `deadline` (steady clock) or at their own budget, whichever
+  /// comes first; SteadyClock::time_point::max() lifts it. A solver that cannot stop early may
+  /// ignore it: the caller (supervisor/) measures the time itself and never uses a late plan.
+  virtual void setDeadline(SteadyClock::time_point deadline) { (void)deadline; }
 };
 
 /// NLopt LD_SLSQP on a preconditioned single-shooting formulation inside a checked working

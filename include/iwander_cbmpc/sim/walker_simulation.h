@@ -14,6 +14,7 @@
 #include "iwander_cbmpc/sim/omni_base.h"
 #include "iwander_cbmpc/sim/simulated_user.h"
 #include "iwander_cbmpc/sim/world.h"
+#include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 
 namespace iwander_cbmpc {
 namespace sim {
@@ -37,6 +38,11 @@ struct TrialSettings {
   VariableAdmittanceSettings admittance;    ///< the AC baseline
   SimulatedUserSettings user;               ///< its seed is replaced by `seed`
   OmniBaseSettings base;                    ///< the drive's acceleration limits and contacts
+  /// The control period's deadline and backup. The trial runs the supervisor in
+  /// TimingMode::kSimulated: the machine's load does not change a trial.
+  supervisor::SupervisorSettings supervisor;
+  /// Seeded solve latency (a test hook, off by default); its seed is mixed with `seed`.
+  supervisor::LatencyInjectionSettings latency_injection;
   std::uint32_t seed = 1;                   ///< LiDAR noise and user noise
   double timeout_s = 40.0;                  ///< give up after this much simulated time [s]
   double start_time_s = 1000.0;             ///< nothing may depend on time starting at zero [s]
@@ -60,6 +66,7 @@ struct TrialSample {
   int active_faces = 0;
   double solve_time_ms = 0.0;           ///< of the controller step in force (AC: 0)
   bool fallback = false;                ///< CB-MPC braked in the step in force
+  bool deadline_missed = false;         ///< the supervisor's backup was in force
 };
 
 struct TrialResult {
@@ -68,8 +75,11 @@ struct TrialResult {
   std::vector<CollisionEvent> collisions;  ///< each new contact of the footprint with the world
   double min_clearance = 0.0;     ///< footprint to world over the trial [m]; < 0 never happens
   double max_slack = 0.0;
-  int fallbacks = 0;              ///< CB-MPC braking fallbacks
+  int fallbacks = 0;              ///< CB-MPC fallbacks (the supervisor braked)
   std::string last_fallback;      ///< reason and message of the last one
+  int deadline_misses = 0;        ///< periods whose solve came too late (injected latency)
+  int shifted_plan_periods = 0;   ///< of those, periods on the last plan's shifted tail
+  int brakes_below_floor = 0;     ///< obstacle-aware brakes that could not keep every floor
   double path_length = 0.0;       ///< [m]
   std::vector<double> solve_times_ms;  ///< one per control period (AC: its step time)
   std::vector<WorldPose> trajectory;   ///< one pose per control period
