@@ -27,6 +27,10 @@ foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_
         test_fault_closed_loop)
   iwander_gtest(sim ${suite} iwander_cbmpc_sim)
 endforeach()
+# The control-period supervisor: its brake and latency hook alone, and in the closed loop at a
+# wall with every fault class (the simulator's base, LiDARs and wall).
+iwander_gtest(supervisor test_obstacle_aware_brake iwander_cbmpc_supervisor)
+iwander_gtest(supervisor test_control_period_supervisor iwander_cbmpc_sim)
 # The simulated protocol of the paper's experiments (issue 5).
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)
 # The randomised safety campaign (issue 6): its worlds, and a 50-episode run whose exit status

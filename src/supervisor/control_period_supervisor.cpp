@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <Eigen/Geometry>
+
 #include "iwander_cbmpc/core/braking.h"
 
 namespace iwander_cbmpc {
@@ -94,13 +96,14 @@ std::vector<SettingsViolation> SupervisorConfig::validate() const {
   return v;
 }
 
-ControlPeriodSupervisor::ControlPeriodSupervisor(const SupervisorConfig& config)
+ControlPeriodSupervisor::ControlPeriodSupervisor(const SupervisorConfig& config,
+                                                 std::unique_ptr<OcpSolver> solver)
     : config_(requireValid(config)),
       fusion_(fusionOf(config_)),
       model_(config_.cbmpc.ocp, config_.cbmpc.footprint),
       brake_(config_.cbmpc) {
   if (config_.controller == ControllerKind::kCbmpc) {
-    cbmpc_ = std::make_unique<CbmpcController>(config_.cbmpc);
+    cbmpc_ = std::make_unique<CbmpcController>(config_.cbmpc, std::move(solver));
   } else {
     baseline_ = std::make_unique<VariableAdmittance>(config_.admittance, config_.cbmpc.footprint,
                                                      config_.cbmpc.ocp.input_limit);
@@ -117,6 +120,12 @@ ControlPeriodSupervisor::ControlPeriodSupervisor(const SupervisorConfig& config)
   check_data_.barrier_floor.reserve(max_points);
   check_data_.row_face = config_.cbmpc.ocp.row_face;
   result_.message.reserve(256);
+}
+
+void ControlPeriodSupervisor::setLatencyInjection(const LatencyInjectionSettings& settings) {
+  injection_.reset();
+  if (settings.enabled()) injection_.emplace(settings);
+  config_.latency_injection = settings;
 }
 
 void ControlPeriodSupervisor::reset() {

@@ -156,11 +156,17 @@ struct SupervisorCounters {
 class ControlPeriodSupervisor {
  public:
   /// Throws std::invalid_argument with describe(config.validate()) on invalid settings.
-  explicit ControlPeriodSupervisor(const SupervisorConfig& config);
+  /// `solver` replaces the CB-MPC's SLSQP solver (a test puts a failing one in).
+  explicit ControlPeriodSupervisor(const SupervisorConfig& config,
+                                   std::unique_ptr<OcpSolver> solver = nullptr);
 
   /// One period that started at `period_start` (steady clock; kSimulated ignores it).
   const PeriodResult& runPeriod(const PeriodInput& input,
                                 SteadyClock::time_point period_start = SteadyClock::now());
+
+  /// Test hook: replaces the solve latency injection from the next period on (probability 0
+  /// turns it off). Throws std::invalid_argument on invalid settings.
+  void setLatencyInjection(const LatencyInjectionSettings& settings);
 
   /// The walker is at rest and the history is forgotten (a new trial).
   void reset();
