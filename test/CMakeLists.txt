@@ -33,14 +33,15 @@ iwander_gtest(supervisor test_obstacle_aware_brake iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_control_period_supervisor iwander_cbmpc_sim)
 # The simulated protocol of the paper's experiments (issue 5).
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)
-# The randomised safety campaign (issue 6): its worlds, and a 50-episode run whose exit status
-# says whether the CB-MPC collided or penetrated anywhere (2 s budget: outcomes, not timing;
-# what the 50 ms budget does under load is in the README).
+# The randomised safety campaign: its worlds, and a 50-episode run whose exit status says
+# whether the CB-MPC collided, penetrated or froze in free space anywhere, with 30 % of its
+# solves delayed by the seeded heavy-tailed latency hook (deadline misses as CPU starvation
+# makes them, but reproducible); a 2 s solver budget, so that the machine's own load adds none.
 iwander_gtest(sim test_campaign iwander_cbmpc_sim)
 iwander_gtest(sim test_stall_analysis iwander_cbmpc_sim)
 add_test(NAME test_campaign_50
   COMMAND $<TARGET_FILE:cbmpc_campaign> --episodes 50 --jobs 2 --seed 1 --max-solve-time 2
-          --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
+          --inject-latency 0.3 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
 # 80-90 s in the plain build, 342 s under ASan + UBSan (with the stall analysis and the path
 # search of unreached episodes) on the 2-core VM: the timeout leaves room for a slower machine.
 # Two worker threads: not beside the real-time fault rostests (see test_catkin_workspace).

@@ -2,13 +2,16 @@
 //
 //   cbmpc_campaign [--episodes N (1000)] [--seed S (1)] [--jobs J (all cores)]
 //                  [--timeout S (90)] [--max-solve-time S (0.05)] [--out DIR]
-//                  [--only K[,K...]] [--trace DIR]
+//                  [--only K[,K...]] [--trace DIR] [--inject-latency P]
 //
 // Runs N seeded episodes (random world and user) with the CB-MPC and the admittance baseline,
 // prints progress and a report (collisions, penetration, clearance distribution, slack, goal
 // reached rate and time, why unreached episodes did not arrive), and writes DIR/episodes.csv.
 // --only runs just the listed episodes (the same worlds and users as in the whole campaign);
 // --trace writes each trial's 40 Hz time series to DIR/ep<K>_<controller>.csv.
+// --inject-latency P delays a fraction P of the CB-MPC's solves by a seeded Pareto time
+// (x_m 20 ms, shape 1.2; supervisor/solve_latency_injection.h): the deadline misses of a starved
+// CPU, reproducibly.
 // Exit status 1 if the CB-MPC collided, penetrated or froze in free space in any episode (or a
 // trial failed), 2 on a usage error.
 #include <algorithm>
@@ -34,11 +37,12 @@ using namespace iwander_cbmpc::sim;
 
 constexpr const char* kUsage =
     "usage: cbmpc_campaign [--episodes N] [--seed S] [--jobs J] [--timeout S] "
-    "[--max-solve-time S] [--out DIR] [--only K[,K...]] [--trace DIR]\n"
+    "[--max-solve-time S] [--out DIR] [--only K[,K...]] [--trace DIR] [--inject-latency P]\n"
     "The randomised safety campaign, headless: N seeded episodes (random world and user) with\n"
     "the CB-MPC and the admittance baseline; prints progress and a report, writes\n"
     "DIR/episodes.csv. Exit status 1 if the CB-MPC collided, penetrated or froze in free space\n"
-    "in any episode (or a trial failed), 2 on a usage error.\n";
+    "in any episode (or a trial failed), 2 on a usage error. --inject-latency P delays a\n"
+    "fraction P of the CB-MPC's solves by a seeded Pareto time (x_m 20 ms, shape 1.2).\n";
 
 int usage(const std::string& why) {
   std::fprintf(stderr, "cbmpc_campaign: %s\n%s", why.c_str(), kUsage);
@@ -48,6 +52,7 @@ int usage(const std::string& why) {
 struct Tally {
   int episodes = 0, reached = 0, collisions = 0, collided = 0, penetrated = 0, with_slack = 0;
   int errors = 0, fallbacks = 0, frozen = 0, freezes = 0, free_space_freezes = 0;
+  long deadline_misses = 0, shifted_plan_periods = 0, brakes_below_floor = 0;
   std::map<std::string, int> unreached_by;
   double max_slack = 0.0, reached_time = 0.0;
   std::vector<double> clearance;
@@ -65,6 +70,9 @@ struct Tally {
     with_slack += s.max_slack > 0.0 ? 1 : 0;
     max_slack = std::max(max_slack, s.max_slack);
     fallbacks += s.fallbacks;
+    deadline_misses += s.deadline_misses;
+    shifted_plan_periods += s.shifted_plan_periods;
+    brakes_below_floor += s.brakes_below_floor;
     if (std::isfinite(s.min_clearance_m)) clearance.push_back(s.min_clearance_m);
     frozen += stalls.freezes > 0 ? 1 : 0;
     freezes += stalls.freezes;
@@ -77,11 +85,13 @@ void printTally(const char* name, const Tally& t) {
   std::printf(
       "%-11s reached %d/%d (%.1f %%, mean %.1f s) | collisions %d in %d episodes | penetration "
       "%d | min clearance p0 %.3f p5 %.3f p50 %.3f m | slack in %d episodes, max %.3g | "
-      "fallbacks %d | freezes %d in %d episodes (%d in free space) | errors %d\n",
+      "fallbacks %d | deadline misses %ld (shifted plan %ld) | brakes below a floor %ld | "
+      "freezes %d in %d episodes (%d in free space) | errors %d\n",
       name, t.reached, t.episodes, t.episodes ? 100.0 * t.reached / t.episodes : 0.0,
       t.reached ? t.reached_time / t.reached : 0.0, t.collisions, t.collided, t.penetrated,
       percentile(t.clearance, 0.0), percentile(t.clearance, 0.05), percentile(t.clearance, 0.5),
-      t.with_slack, t.max_slack, t.fallbacks, t.freezes, t.frozen, t.free_space_freezes, t.errors);
+      t.with_slack, t.max_slack, t.fallbacks, t.deadline_misses, t.shifted_plan_periods,
+      t.brakes_below_floor, t.freezes, t.frozen, t.free_space_freezes, t.errors);
   std::printf("%-11s unreached:", "");
   for (const char* why : {kUnreachedBlocked, kUnreachedFreeFreeze, kUnreachedObstacleFreeze,
                           kUnreachedUserStopped,
@@ -118,6 +128,12 @@ int main(int argc, char** argv) {
         settings.timeout_s = std::strtod(value(), nullptr);
       } else if (arg == "--max-solve-time") {
         settings.max_solve_time_s = std::strtod(value(), nullptr);
+      } else if (arg == "--inject-latency") {
+        settings.latency_injection.probability = std::strtod(value(), nullptr);
+        if (!(settings.latency_injection.probability >= 0.0 &&
+              settings.latency_injection.probability <= 1.0)) {
+          return usage("--inject-latency takes a probability in [0, 1]");
+        }
       } else if (arg == "--out") {
         out_dir = value();
       } else if (arg == "--trace") {
@@ -154,9 +170,10 @@ int main(int argc, char** argv) {
   }
   if (!settings.only.empty()) settings.episodes = static_cast<int>(settings.only.size());
   const auto started = std::chrono::steady_clock::now();
-  std::printf("campaign: %d episodes x 2 controllers, seed %llu, %d jobs, timeout %.0f s\n",
+  std::printf("campaign: %d episodes x 2 controllers, seed %llu, %d jobs, timeout %.0f s, "
+              "injected solve latency in %.0f %% of solves\n",
               settings.episodes, static_cast<unsigned long long>(settings.seed), settings.jobs,
-              settings.timeout_s);
+              settings.timeout_s, 100.0 * settings.latency_injection.probability);
   std::fflush(stdout);
   const std::size_t every = std::max<std::size_t>(1, 2 * settings.episodes / 20);
   std::vector<EpisodeOutcome> outcomes;
@@ -215,7 +232,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out_dir);
     std::ofstream csv(out_dir + "/episodes.csv");
     csv << "episode,kind,user,controller,reached,time_s,collisions,min_clearance_m,max_slack,"
-           "fallbacks,final_distance_m,unreached,stalled_s,held_s,free_stall_s,freezes,"
+           "fallbacks,deadline_misses,final_distance_m,unreached,stalled_s,held_s,free_stall_s,freezes,"
            "free_space_freezes,longest_freeze_s,error\n";
     for (const EpisodeOutcome& o : outcomes) {
       for (const auto* s : {&o.cbmpc, &o.admittance}) {
@@ -226,7 +243,7 @@ int main(int argc, char** argv) {
             << toString(o.episode.behaviour) << ',' << toString(s->controller) << ','
             << (s->reached_goal ? 1 : 0) << ',' << s->time_s << ',' << s->collisions << ','
             << s->min_clearance_m << ',' << s->max_slack << ',' << s->fallbacks << ','
-            << s->final_distance_m << ',' << why << ',' << st.stalled_s << ',' << st.held_s
+            << s->deadline_misses << ',' << s->final_distance_m << ',' << why << ',' << st.stalled_s << ',' << st.held_s
             << ',' << st.free_s << ',' << st.freezes << ',' << st.free_space_freezes << ','
             << st.longest_freeze_s << ',' << '"' << s->error << '"' << '\n';
       }

@@ -335,6 +335,9 @@ TrialSummary summarize(const PlannedTrial& trial, const TrialResult& result, dou
   s.min_clearance_m = result.min_clearance;
   s.max_slack = result.max_slack;
   s.fallbacks = result.fallbacks;
+  s.deadline_misses = result.deadline_misses;
+  s.shifted_plan_periods = result.shifted_plan_periods;
+  s.brakes_below_floor = result.brakes_below_floor;
   s.final_distance_m = result.final_distance_to_goal;
   s.solve_p50_ms = percentile(result.solve_times_ms, 0.50);
   s.solve_p99_ms = percentile(result.solve_times_ms, 0.99);

@@ -93,6 +93,9 @@ struct CampaignSettings {
   int jobs = 2;
   double timeout_s = 90.0;
   double max_solve_time_s = 0.05;  ///< the controller's budget
+  /// Seeded solve latency in every CB-MPC trial (supervisor/solve_latency_injection.h); off
+  /// unless its probability is > 0. Each episode mixes its own seed in.
+  supervisor::LatencyInjectionSettings latency_injection;
 };
 
 struct EpisodeOutcome {
