@@ -8,7 +8,7 @@ endif()
 
 set(IWANDER_FUZZ_SANITIZE "-fsanitize=address,undefined" "-fno-sanitize-recover=undefined"
   "-fno-omit-frame-pointer")
-foreach(lib iwander_cbmpc_core iwander_cbmpc_perception iwander_cbmpc_capi)
+foreach(lib iwander_cbmpc_core iwander_cbmpc_perception iwander_cbmpc_supervisor iwander_cbmpc_capi)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${IWANDER_FUZZ_SANITIZE})
   # Whatever links a sanitized library links the sanitizer runtimes too (the tools and tests of
   # this build tree as well, if someone builds them here).
@@ -35,11 +35,11 @@ function(iwander_fuzzer name)
 endfunction()
 
 # ROS 1 messages -> the controller node's pipeline: its message conversions (roscpp-free, so
-# linked here) and defaults, the watchdog, the fusion and both controllers. No roscpp library.
+# linked here) and defaults, and the supervisor with both controllers. No roscpp library.
 iwander_fuzzer(fuzz_ros_inputs)
 target_sources(fuzz_ros_inputs PRIVATE ${PROJECT_SOURCE_DIR}/src/ros/conversions.cpp)
 target_include_directories(fuzz_ros_inputs PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
-target_link_libraries(fuzz_ros_inputs PRIVATE iwander_cbmpc_core iwander_cbmpc_perception
+target_link_libraries(fuzz_ros_inputs PRIVATE iwander_cbmpc_supervisor
   PkgConfig::IWANDER_FUZZ_ROS)
 
 # The C API with random settings and inputs.

@@ -1,24 +1,19 @@
-// libFuzzer harness (issue 6): random bytes through roscpp's deserialisation of the controller
-// node's inputs (two sensor_msgs/LaserScan, one geometry_msgs/WrenchStamped), then through one
-// to three control periods of the node's pipeline (src/ros/controller_node.cpp controlStep),
-// with the node's own conversions (src/ros/conversions.cpp, linked here) and the ROS-free core:
-//   toScan(), validBeamFraction()   message -> perception::LaserScan, blind-LiDAR fraction
+// libFuzzer harness: random bytes through roscpp's deserialisation of the controller node's
+// inputs (two sensor_msgs/LaserScan, one geometry_msgs/WrenchStamped), then through one to three
+// control periods of the node's pipeline: the node's own conversions (src/ros/conversions.cpp,
+// linked here) and the supervisor the node runs (supervisor/control_period_supervisor.h), once
+// with the CB-MPC and once with the AC baseline:
+//   toScan(), frameMismatch()       message -> perception::LaserScan; the frame check (flag 6)
 //   toMount(), wrenchInBase()       the tf transforms robot.launch publishes (mounts, FT sensor)
-//   ScanFusion::check()             a scan the fusion rejects leaves its LiDAR blind
-//   decideSafetyAction()            the watchdog: normal, degrade, brake (ages from the input)
-//   brakingCommand()                when it brakes
-//   ScanFusion::addScan(), obstacles()
-//   CbmpcController::step()         the CB-MPC (velocity: odometry if finite, else last command)
-//   VariableAdmittance::step()      the AC baseline on the same points and wrench
-//   LostLidarGuard::limit()         when it degrades (one LiDAR lost)
+//   ControlPeriodSupervisor::runPeriod()  checks, watchdog, fusion, controller, deadline and
+//                                   backup (flag 5: seeded solve latency), LostLidarGuard
 // Not here: roscpp's transport, tf2's buffer, the timers, the publishers (no master).
 // Settings: the node's defaults (node_config.h, applyDerivedSettings) with a small solve budget
 // so that a million inputs fit in a campaign; the checks below do not depend on the budget.
 //
-// Aborts (a libFuzzer crash) if any command is non-finite or beyond the configured input limits
-// (CB-MPC: by more than solver.feasibility_tolerance, the tolerance of its exact re-check; AC and
-// braking: at all), if braking adds speed, if the degraded command moves toward the lost LiDAR,
-// or if a step result contradicts itself.
+// Aborts (a libFuzzer crash) if any command is non-finite or beyond the configured input limits,
+// if the supervisor had to clamp one, if braking adds speed, if the degraded command moves toward
+// the lost LiDAR or turns faster than a brake would, or if a step result contradicts itself.
 //
 // Input layout (missing bytes read as zero):
 //   u8 flags     bit 0: the legs self-hit box of sim.launch
@@ -27,6 +22,9 @@
 //                bit 3: the FT sensor mounted turned (yaw 90 deg, upside down) instead of
 //                       robot.launch's identity rotation
 //                bit 4: the inputs go silent after the first period (their ages grow by T)
+//                bit 5: half of the CB-MPC's solves get an injected latency (deadline misses)
+//                bit 6: the scans' frame ids are checked against the mounts' (else taken as
+//                       matching: random frame ids would reject nearly every scan)
 //   u8 periods   1 + b % 3 control periods, each with the same messages
 //   u8 x 2       age of each scan [ms] (255: never received)
 //   u8           age of the wrench [2 ms] (255: never received)
@@ -54,11 +52,9 @@
 #define IWANDER_FUZZ_HARNESS "fuzz_ros_inputs"
 #include "fuzz_check.h"
 #include "conversions.h"
-#include "iwander_cbmpc/core/braking.h"
 #include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/core/input_watchdog.h"
-#include "iwander_cbmpc/core/variable_admittance.h"
-#include "iwander_cbmpc/perception/scan_fusion.h"
+#include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 #include "node_config.h"
 
 namespace {
@@ -215,19 +211,6 @@ void checkBraking(const char* who, const Input& braked, const Input& previous) {
   }
 }
 
-// Degraded: no planar motion toward the lost LiDAR's corner beyond the braking profile, and the
-// yaw rate is the braking profile's.
-void checkDegraded(const char* who, const LostLidarGuard& guard, int lost, const Input& command,
-                   const Input& limited, const Input& braked) {
-  FUZZ_CHECK(limited.z() == braked.z(), "%s degraded yaw rate %g, braking %g", who, limited.z(),
-             braked.z());
-  const bool kept = limited.head<2>() == command.head<2>();
-  const bool was_braked = limited.head<2>() == braked.head<2>();
-  FUZZ_CHECK(was_braked || (kept && !guard.movesToward(lost, command.head<2>())),
-             "%s degraded command %g %g moves toward LiDAR %d", who, limited.x(), limited.y(),
-             lost);
-}
-
 void checkResult(const StepResult& r, const CbmpcSettings& s) {
   checkCommand("CB-MPC", r.command, s, s.solver.feasibility_tolerance);
   const auto n = static_cast<std::size_t>(s.ocp.horizon_steps);
@@ -248,16 +231,6 @@ void checkResult(const StepResult& r, const CbmpcSettings& s) {
   for (int face : r.active_faces) FUZZ_CHECK(face >= 0 && face < 4, "active face %d", face);
 }
 
-// One controller's last two published commands (the node's command_, command2_).
-struct History {
-  Input u1 = Input::Zero();
-  Input u2 = Input::Zero();
-  void push(const Input& u) {
-    u2 = u1;
-    u1 = u;
-  }
-};
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -277,10 +250,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   // Deserialisation as roscpp's subscription does it; an undecodable message never arrives.
   std::array<sensor_msgs::LaserScan, kLidarCount> scans;
+  std::array<perception::LaserScan, kLidarCount> core_scans;
   std::array<bool, kLidarCount> have_scan{};
   for (int l = 0; l < kLidarCount; ++l) {
     have_scan[l] = scan_age_ms[l] != 255 && laserScanArraysFit(scan_bytes[l]) &&
                    deserialize(scan_bytes[l], scans[l]);
+    if (have_scan[l]) core_scans[l] = ros_node::toScan(scans[l]);
   }
   geometry_msgs::WrenchStamped wrench_msg;
   const bool have_wrench = wrench_age_2ms != 255 && deserialize(wrench_bytes, wrench_msg);
@@ -293,135 +268,104 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (have_wrench) newest_stamp = std::max(newest_stamp, wrench_msg.header.stamp.toSec());
   const double ros_now = newest_stamp + clock_minus_newest_stamp;
 
-  CbmpcController cbmpc(node.cbmpc);
-  const VariableAdmittance baseline(node.admittance_baseline, node.cbmpc.footprint,
-                                    node.cbmpc.ocp.input_limit);
-  perception::ScanFusion fusion(node.fusion);
+  // Both controllers, each behind its own supervisor, as the node builds them.
+  std::array<supervisor::ControlPeriodSupervisor*, 2> supervisors{};
+  std::array<std::unique_ptr<supervisor::ControlPeriodSupervisor>, 2> owned;
+  for (int k = 0; k < 2; ++k) {
+    supervisor::SupervisorConfig period;
+    period.controller = k == 0 ? supervisor::ControllerKind::kCbmpc
+                               : supervisor::ControllerKind::kAdmittance;
+    period.cbmpc = node.cbmpc;
+    period.admittance = node.admittance_baseline;
+    period.fusion = node.fusion;
+    period.watchdog = node.watchdog;
+    period.supervisor = node.supervisor;
+    period.timing = supervisor::TimingMode::kSimulated;  // reproducible crashes
+    if (flags & 32) {
+      period.latency_injection.probability = 0.5;
+      period.latency_injection.seed = flags;
+    }
+    owned[k] = std::make_unique<supervisor::ControlPeriodSupervisor>(period);
+    supervisors[k] = owned[k].get();
+  }
   const LostLidarGuard guard(std::array<Eigen::Vector2d, kLidarCount>{
       Eigen::Vector2d(c.mounts[0].x, c.mounts[0].y), Eigen::Vector2d(c.mounts[1].x, c.mounts[1].y)});
 
-  History cb, ac;
   for (int period = 0; period < periods; ++period) {
     const double silence = (flags & 16) ? period * step_s : 0.0;
-    InputHealth health;
-    health.armed = true;
+    supervisor::PeriodInput input;
+    input.armed = true;
+    input.tf_available = true;  // the LiDAR mounts are static
     for (int l = 0; l < kLidarCount; ++l) {
-      health.scan_age_s[l] = have_scan[l] ? scan_age_ms[l] * 1e-3 + silence : HUGE_VAL;
-      health.scan_valid_fraction[l] = have_scan[l] ? ros_node::validBeamFraction(scans[l]) : 1.0;
+      supervisor::LidarInput& lidar = input.lidars[l];
+      lidar.mount = c.mounts[l];
+      lidar.age_s = have_scan[l] ? scan_age_ms[l] * 1e-3 + silence : HUGE_VAL;
+      if (!have_scan[l]) continue;
+      lidar.scan = &core_scans[l];
+      lidar.sequence = 1;
+      if (flags & 64) {
+        lidar.rejection = ros_node::frameMismatch(scans[l].header.frame_id, node.lidar_frames[l]);
+      }
+      input.max_stamp_lead_s =
+          std::max(input.max_stamp_lead_s, scans[l].header.stamp.toSec() - ros_now);
     }
-    health.wrench_age_s = have_wrench ? wrench_age_2ms * 2e-3 + silence : HUGE_VAL;
-    health.tf_available = true;  // the LiDAR mounts are static
-    Wrench wrench = Wrench::Zero();
+    input.wrench_age_s = have_wrench ? wrench_age_2ms * 2e-3 + silence : HUGE_VAL;
     if (have_wrench) {
       const std::string& frame = wrench_msg.header.frame_id;
       if (frame.empty() || frame == node.base_frame) {
-        wrench = ros_node::wrenchInBase(wrench_msg.wrench, nullptr);
+        input.wrench = ros_node::wrenchInBase(wrench_msg.wrench, nullptr);
       } else if (frame == "ft_sensor" && !(flags & 4)) {
-        wrench = ros_node::wrenchInBase(wrench_msg.wrench,
-                                        (flags & 8) ? &c.ft_mount_turned : &c.ft_mount);
+        input.wrench = ros_node::wrenchInBase(wrench_msg.wrench,
+                                              (flags & 8) ? &c.ft_mount_turned : &c.ft_mount);
       } else {
-        health.tf_available = false;  // lookupTransform throws
+        input.tf_available = false;  // lookupTransform throws
+        input.tf_error = "no transform for " + frame;
       }
+      input.max_stamp_lead_s =
+          std::max(input.max_stamp_lead_s, wrench_msg.header.stamp.toSec() - ros_now);
     }
-    for (int l = 0; health.tf_available && l < kLidarCount; ++l) {
-      if (have_scan[l] &&
-          fusion.check(ros_node::toScan(scans[l]), c.mounts[l]) != perception::ScanError::kOk) {
-        health.scan_valid_fraction[l] = 0.0;
-      }
-    }
-    health.wrench_force_n = std::hypot(wrench.x(), wrench.y());
-    health.wrench_torque_nm = std::abs(wrench.z());
-    health.max_stamp_lead_s = -HUGE_VAL;
-    for (int l = 0; l < kLidarCount; ++l) {
-      if (have_scan[l]) {
-        health.max_stamp_lead_s =
-            std::max(health.max_stamp_lead_s, scans[l].header.stamp.toSec() - ros_now);
-      }
-    }
-    if (have_wrench) {
-      health.max_stamp_lead_s =
-          std::max(health.max_stamp_lead_s, wrench_msg.header.stamp.toSec() - ros_now);
-    }
-    const SafetyDecision decision = decideSafetyAction(node.watchdog, health);
-    FUZZ_CHECK(decision.action != SafetyAction::kStop, "armed node stopped: %s",
-               decision.reason.c_str());
-    const bool degraded = decision.action == SafetyAction::kDegrade;
-    FUZZ_CHECK(degraded == (decision.lost_lidar >= 0 && decision.lost_lidar < kLidarCount),
-               "lost LiDAR %d in action %s", decision.lost_lidar, toString(decision.action));
-    if (verbose()) {
-      std::fprintf(stderr, "period %d: %s (%s), scans %d %d, wrench %d\n", period,
-                   toString(decision.action), decision.reason.c_str(), have_scan[0], have_scan[1],
-                   have_wrench);
-    }
+    if ((flags & 2) != 0) input.measured_velocity = odom_twist;
 
-    const Input cb_braked = brakingCommand(node.cbmpc.braking, cb.u1, cb.u2, step_s);
-    const Input ac_braked = brakingCommand(node.cbmpc.braking, ac.u1, ac.u2, step_s);
-    checkBraking("CB-MPC", cb_braked, cb.u1);
-    checkBraking("AC", ac_braked, ac.u1);
-    if (decision.action == SafetyAction::kBrake) {
-      cbmpc.recordAppliedCommand(cb_braked);
-      checkCommand("CB-MPC braked", cb_braked, node.cbmpc, node.cbmpc.solver.feasibility_tolerance);
-      checkCommand("AC braked", ac_braked, node.cbmpc, 0.0);
-      cb.push(cb_braked);
-      ac.push(ac_braked);
-      continue;
-    }
-
-    fusion.clear();
-    for (int l = 0; l < kLidarCount; ++l) {
-      if (degraded && l == decision.lost_lidar) continue;
-      const perception::ScanError error = fusion.addScan(ros_node::toScan(scans[l]), c.mounts[l]);
-      FUZZ_CHECK(error == perception::ScanError::kOk, "scan %d of a LiDAR in use rejected: %s", l,
-                 perception::toString(error));
-    }
-    const PointList& obstacles = fusion.obstacles();
-    FUZZ_CHECK(static_cast<int>(obstacles.size()) <= node.fusion.max_points, "%zu points",
-               obstacles.size());
-    for (const Point2& p : obstacles) {
-      FUZZ_CHECK(p.allFinite(), "fused point not finite: %g %g", p.x(), p.y());
-      // Every fused point lies within max_range of a mount (too-close points: nearer).
-      FUZZ_CHECK(p.norm() <= node.fusion.max_range + node.fusion.max_mount_offset + 1e-9,
-                 "fused point %g %g beyond the range", p.x(), p.y());
-    }
-
-    const bool odom = (flags & 2) != 0 && odom_twist.allFinite();
-    // CB-MPC
-    {
-      StepInput input;
-      input.wrench = wrench;
-      input.velocity = odom ? odom_twist : cb.u1;
-      input.obstacles = obstacles;
-      const StepResult& r = cbmpc.step(input);
+    for (int k = 0; k < 2; ++k) {
+      const char* who = k == 0 ? "CB-MPC" : "AC";
+      supervisor::ControlPeriodSupervisor& sup = *supervisors[k];
+      const Input previous = sup.lastCommand();
+      const supervisor::PeriodResult& r = sup.runPeriod(input);
+      const SafetyDecision& decision = r.decision;
+      FUZZ_CHECK(decision.action != SafetyAction::kStop, "armed node stopped: %s",
+                 decision.reason.c_str());
+      const bool degraded = decision.action == SafetyAction::kDegrade;
+      FUZZ_CHECK(degraded == (decision.lost_lidar >= 0 && decision.lost_lidar < kLidarCount),
+                 "lost LiDAR %d in action %s", decision.lost_lidar, toString(decision.action));
       if (verbose()) {
-        std::fprintf(stderr,
-                     "  %zu points, wrench %g %g %g, CB-MPC %s (%s) %s, command %g %g %g, "
-                     "%.2f ms\n",
-                     obstacles.size(), wrench.x(), wrench.y(), wrench.z(), toString(r.outcome),
-                     toString(r.reason), r.message.c_str(), r.command.x(), r.command.y(),
-                     r.command.z(), 1e3 * r.solve_time_s);
+        std::fprintf(stderr, "period %d %s: %s (%s), %s, backup %s, command %g %g %g\n", period,
+                     who, toString(decision.action), decision.reason.c_str(),
+                     supervisor::toString(r.outcome), supervisor::toString(r.backup),
+                     r.command.x(), r.command.y(), r.command.z());
       }
-      checkResult(r, node.cbmpc);
-      Input command = r.command;
+      // The supervisor clamps: exactly within the limits, whatever produced the command.
+      checkCommand(who, r.command, node.cbmpc, 0.0);
+      FUZZ_CHECK(sup.counters().commands_clamped == 0, "%s: a command beyond the limits was made",
+                 who);
+      const bool braking = decision.action == SafetyAction::kBrake ||
+                           r.backup == supervisor::Backup::kObstacleAwareBrake;
+      if (braking) checkBraking(who, r.command, previous);
+      if (degraded && guard.movesToward(decision.lost_lidar, r.command.head<2>())) {
+        // Motion toward the lost LiDAR's corner only as a brake does it.
+        checkBraking(who, r.command, previous);
+      }
       if (degraded) {
-        const Input limited = guard.limit(command, cb_braked, decision.lost_lidar);
-        checkDegraded("CB-MPC", guard, decision.lost_lidar, command, limited, cb_braked);
-        if (limited != command) cbmpc.replaceLastCommand(limited);
-        command = limited;
+        FUZZ_CHECK(std::abs(r.command.z()) <= std::abs(previous.z()),
+                   "%s degraded yaw rate %g after %g", who, r.command.z(), previous.z());
       }
-      checkCommand("CB-MPC published", command, node.cbmpc, node.cbmpc.solver.feasibility_tolerance);
-      cb.push(command);
-    }
-    // AC baseline
-    {
-      Input command = baseline.step(odom ? odom_twist : ac.u1, wrench, obstacles, step_s);
-      checkCommand("AC", command, node.cbmpc, 0.0);
-      if (degraded) {
-        const Input limited = guard.limit(command, ac_braked, decision.lost_lidar);
-        checkDegraded("AC", guard, decision.lost_lidar, command, limited, ac_braked);
-        command = limited;
+      if (r.obstacles != nullptr) {
+        FUZZ_CHECK(static_cast<int>(r.obstacles->size()) <= node.fusion.max_points, "%zu points",
+                   r.obstacles->size());
+        for (const Point2& p : *r.obstacles) {
+          FUZZ_CHECK(p.allFinite(), "point not finite: %g %g", p.x(), p.y());
+        }
       }
-      checkCommand("AC published", command, node.cbmpc, 0.0);
-      ac.push(command);
+      if (k == 0 && r.step != nullptr) checkResult(*r.step, node.cbmpc);
     }
   }
   return 0;

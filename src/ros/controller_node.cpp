@@ -11,7 +11,6 @@
 #include <sstream>
 
 #include "conversions.h"
-#include "iwander_cbmpc/core/braking.h"
 #include "parameter_loader.h"
 
 namespace iwander_cbmpc {
@@ -44,12 +43,26 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   for (const std::string& line : loaded.effective) ROS_INFO_STREAM("  " << line);
   if (loaded.errors.empty()) {
     try {
-      cbmpc_ = std::make_unique<CbmpcController>(config_.cbmpc);
-      baseline_ = std::make_unique<VariableAdmittance>(config_.admittance_baseline,
-                                                       config_.cbmpc.footprint,
-                                                       config_.cbmpc.ocp.input_limit);
-      fusion_ = std::make_unique<perception::ScanFusion>(config_.fusion);
+      supervisor::SupervisorConfig period;
+      period.controller = config_.controller == "cbmpc" ? supervisor::ControllerKind::kCbmpc
+                                                        : supervisor::ControllerKind::kAdmittance;
+      period.cbmpc = config_.cbmpc;
+      period.admittance = config_.admittance_baseline;
+      period.fusion = config_.fusion;
+      period.watchdog = config_.watchdog;
+      period.supervisor = config_.supervisor;
+      period.latency_injection = config_.solve_latency;
+      // Under /use_sim_time the world waits for this node (the simulator's lockstep): the
+      // machine's own speed must not decide a simulated run, so only injected latency counts.
+      period.timing = ros::Time::isSimTime() ? supervisor::TimingMode::kSimulated
+                                             : supervisor::TimingMode::kSteady;
+      supervisor_ = std::make_unique<supervisor::ControlPeriodSupervisor>(period);
       armed_ = true;
+      if (config_.solve_latency.enabled()) {
+        ROS_WARN_STREAM("TEST HOOK: " << 100.0 * config_.solve_latency.probability
+                                      << " % of solves are delayed (test_hooks/solve_latency); "
+                                         "never on a walker with a person in it");
+      }
     } catch (const std::exception& e) {
       loaded.errors.push_back(e.what());
     }
@@ -102,9 +115,10 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
 void ControllerNode::onScan(int lidar, const ros::MessageEvent<sensor_msgs::LaserScan const>& event) {
   const sensor_msgs::LaserScan::ConstPtr& msg = event.getConstMessage();
   last_scan_[lidar] = msg;
+  last_core_scan_[lidar] = toScan(*msg);
+  ++scan_sequence_[lidar];
   scan_received_[lidar] = ros::SteadyTime::now();
   scan_publishers_[lidar].onMessage(event.getPublisherName(), scan_received_[lidar]->toSec());
-  scan_valid_fraction_[lidar] = validBeamFraction(*msg);
   scan_rate_[lidar].tick(*scan_received_[lidar]);
 }
 
@@ -166,31 +180,56 @@ std::string ControllerNode::publisherConflict(const SteadyTime& now) const {
   return names.empty() ? std::string() : "wrench published by " + names;
 }
 
-// The FT sensor's wrench about the base origin in the base frame (conversions.h).
-bool ControllerNode::wrenchInBase(Wrench& wrench, std::string& why) {
+// The FT sensor's wrench about the base origin in the base frame (conversions.h). The sensor is
+// bolted on: its transform is fixed at the first lookup, and a later one that differs is a fault.
+bool ControllerNode::wrenchInBase(Wrench& wrench, std::string& why, std::string& origin_fault) {
   const std::string& frame = last_wrench_->header.frame_id;
   if (frame.empty() || frame == config_.base_frame) {
     wrench = ros_node::wrenchInBase(last_wrench_->wrench, nullptr);
     return true;
   }
+  geometry_msgs::Transform t;
   try {
-    const auto t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0));
-    wrench = ros_node::wrenchInBase(last_wrench_->wrench, &t.transform);
-    return true;
+    t = tf_buffer_.lookupTransform(config_.base_frame, frame, ros::Time(0)).transform;
   } catch (const tf2::TransformException& e) {
     why = e.what();
     return false;
   }
+  if (!fixed_ft_mount_) fixed_ft_mount_ = t;
+  const geometry_msgs::Transform& f = *fixed_ft_mount_;
+  constexpr double kMountTolerance = 1e-3;  // [m], quaternion components
+  const double moved = std::max({std::abs(t.translation.x - f.translation.x),
+                                 std::abs(t.translation.y - f.translation.y),
+                                 std::abs(t.translation.z - f.translation.z),
+                                 // q and -q are the same rotation
+                                 std::min(std::abs(t.rotation.w - f.rotation.w) +
+                                              std::abs(t.rotation.x - f.rotation.x) +
+                                              std::abs(t.rotation.y - f.rotation.y) +
+                                              std::abs(t.rotation.z - f.rotation.z),
+                                          std::abs(t.rotation.w + f.rotation.w) +
+                                              std::abs(t.rotation.x + f.rotation.x) +
+                                              std::abs(t.rotation.y + f.rotation.y) +
+                                              std::abs(t.rotation.z + f.rotation.z))});
+  if (!(moved <= kMountTolerance) && origin_fault.empty()) {
+    std::ostringstream os;
+    os << "mount of " << frame << " moved by " << moved << " from its first transform";
+    origin_fault = os.str();
+  }
+  wrench = ros_node::wrenchInBase(last_wrench_->wrench, &f);
+  return true;
 }
 
-Input ControllerNode::brake() const {
-  return brakingCommand(config_.cbmpc.braking, command_, command2_, config_.cbmpc.ocp.step_s);
-}
-
-Input ControllerNode::controlStep(const SteadyTime& now) {
-  InputHealth health;
-  health.armed = armed_;
-  health.not_armed_reason = not_armed_reason_;
+Input ControllerNode::controlStep(const SteadyTime& now,
+                                  SteadyClock::time_point period_start) {
+  if (!supervisor_) {
+    decision_ = SafetyDecision();
+    decision_.reason = "not armed: " + not_armed_reason_;
+    outcome_ = supervisor::PeriodOutcome::kStopped;
+    return Input::Zero();
+  }
+  supervisor::PeriodInput in;
+  in.armed = armed_;
+  in.not_armed_reason = not_armed_reason_;
   // A message is as old as the older of its receipt (steady clock) and its stamp (ROS clock):
   // a starved node must not act on a scan taken long before it got to it. Under
   // /use_sim_time the world moves only with the simulated clock (a simulator may pause it to
@@ -205,142 +244,75 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     if (sim_time && stamped) return stamp_age;
     return std::max(ageOf(received, now), stamp_age);
   };
+  in.input_origin_fault = publisherConflict(now);
+  in.tf_available = true;
   for (int l = 0; l < kLidarCount; ++l) {
-    health.scan_age_s[l] =
-        messageAge(scan_received_[l], last_scan_[l] ? &last_scan_[l]->header : nullptr);
-  }
-  health.wrench_age_s =
-      messageAge(wrench_received_, last_wrench_ ? &last_wrench_->header : nullptr);
-
-  std::array<perception::MountPose, kLidarCount> mounts;
-  std::string tf_error;
-  health.tf_available = armed_;
-  health.input_origin_fault = publisherConflict(now);
-  for (int l = 0; armed_ && l < kLidarCount; ++l) {
-    health.tf_available = health.tf_available && lookupMount(config_.lidar_frames[l], mounts[l], tf_error);
-    if (health.tf_available) holdMount(l, mounts[l], health.input_origin_fault);
-  }
-  if (!health.input_origin_fault.empty()) {
-    ROS_ERROR_STREAM_THROTTLE(1.0, "input from an unexpected source: " << health.input_origin_fault);
-  }
-  Wrench wrench = Wrench::Zero();
-  if (armed_ && health.tf_available && last_wrench_) {
-    health.tf_available = wrenchInBase(wrench, tf_error);
-  }
-  for (int l = 0; health.tf_available && l < kLidarCount; ++l) {
-    // A scan from another frame than its LiDAR's mount, or one the fusion would reject, is no
-    // view at all: the LiDAR is blind this period, and the reason is named.
+    supervisor::LidarInput& lidar = in.lidars[l];
+    lidar.age_s = messageAge(scan_received_[l], last_scan_[l] ? &last_scan_[l]->header : nullptr);
+    in.tf_available =
+        in.tf_available && lookupMount(config_.lidar_frames[l], lidar.mount, in.tf_error);
+    if (in.tf_available) holdMount(l, lidar.mount, in.input_origin_fault);
     if (!last_scan_[l]) continue;
-    scan_rejection_[l] = frameMismatch(last_scan_[l]->header.frame_id, config_.lidar_frames[l]);
-    if (scan_rejection_[l].empty()) {
-      const perception::ScanError error = fusion_->check(toScan(*last_scan_[l]), mounts[l]);
-      if (error != perception::ScanError::kOk) scan_rejection_[l] = perception::toString(error);
-    }
-    if (scan_rejection_[l].empty()) continue;
-    scan_valid_fraction_[l] = 0.0;
-    if (rejection_counted_[l] != last_scan_[l].get()) {
-      rejection_counted_[l] = last_scan_[l].get();
-      ++scans_rejected_[l];
-      ROS_WARN_STREAM_THROTTLE(1.0, "scan of " << config_.lidar_frames[l]
-                                                << " rejected: " << scan_rejection_[l]);
-    }
+    lidar.scan = &last_core_scan_[l];
+    lidar.sequence = scan_sequence_[l];
+    // A scan from another frame than its LiDAR's mount is no view of that LiDAR at all.
+    lidar.rejection = frameMismatch(last_scan_[l]->header.frame_id, config_.lidar_frames[l]);
   }
-  health.scan_valid_fraction = scan_valid_fraction_;
-  health.scan_rejection = scan_rejection_;
-  health.wrench_force_n = std::hypot(wrench.x(), wrench.y());
-  health.wrench_torque_nm = std::abs(wrench.z());
-  health.max_stamp_lead_s = -std::numeric_limits<double>::infinity();
+  in.wrench_age_s = messageAge(wrench_received_, last_wrench_ ? &last_wrench_->header : nullptr);
+  if (in.tf_available && last_wrench_) {
+    in.tf_available = wrenchInBase(in.wrench, in.tf_error, in.input_origin_fault);
+  }
   for (int l = 0; l < kLidarCount; ++l) {
     if (last_scan_[l]) {
-      health.max_stamp_lead_s =
-          std::max(health.max_stamp_lead_s, last_scan_[l]->header.stamp.toSec() - ros_now);
+      in.max_stamp_lead_s =
+          std::max(in.max_stamp_lead_s, last_scan_[l]->header.stamp.toSec() - ros_now);
     }
   }
   if (last_wrench_) {
-    health.max_stamp_lead_s =
-        std::max(health.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
+    in.max_stamp_lead_s = std::max(in.max_stamp_lead_s, last_wrench_->header.stamp.toSec() - ros_now);
   }
   // Odometry is optional, but one from the future says the clocks disagree, as any other input.
   if (last_odom_ && messageAge(odom_received_, nullptr) <= kOdometryTimeout) {
-    health.max_stamp_lead_s =
-        std::max(health.max_stamp_lead_s, last_odom_->header.stamp.toSec() - ros_now);
+    in.max_stamp_lead_s = std::max(in.max_stamp_lead_s, last_odom_->header.stamp.toSec() - ros_now);
+    if (messageAge(odom_received_, &last_odom_->header) <= kOdometryTimeout) {
+      const auto& t = last_odom_->twist.twist;
+      in.measured_velocity = Input(t.linear.x, t.linear.y, t.angular.z);
+    }
   }
-  decision_ = decideSafetyAction(config_.watchdog, health);
+
+  const supervisor::PeriodResult& r = supervisor_->runPeriod(in, period_start);
+  decision_ = r.decision;
+  outcome_ = r.outcome;
+  backup_ = r.backup;
+  scan_rejection_ = r.rejection;
+  scan_valid_fraction_ = r.valid_fraction;
   if (static_cast<int>(decision_.action) > static_cast<int>(worst_action_)) {
     worst_action_ = decision_.action;  // SafetyAction is ordered by severity
     worst_reason_ = decision_.reason;
   }
-  if (health.tf_available && !lost_lidar_guard_) {
-    // Which motion a lost LiDAR leaves unseen follows from the mounts as tf reports them.
-    lost_lidar_guard_ = std::make_unique<LostLidarGuard>(std::array<Eigen::Vector2d, kLidarCount>{
-        Eigen::Vector2d(mounts[0].x, mounts[0].y), Eigen::Vector2d(mounts[1].x, mounts[1].y)});
-  }
-  if (!health.tf_available && !tf_error.empty()) decision_.reason += ": " + tf_error;
-
-  if (decision_.action == SafetyAction::kStop) return Input::Zero();
-  if (decision_.action == SafetyAction::kBrake) {
-    const Input braked = brake();
-    if (cbmpc_) cbmpc_->recordAppliedCommand(braked);
-    marker_pub_.publish(markers_.build({nullptr, nullptr, wrench, braked, decision_},
-                                       ros::Time::now()));
-    return braked;
-  }
-
-  fusion_->clear();
-  for (int l = 0; l < kLidarCount; ++l) {
-    if (decision_.action == SafetyAction::kDegrade && l == decision_.lost_lidar) continue;
-    // Checked above with the same mount: a scan that reaches here is accepted.
-    fusion_->addScan(toScan(*last_scan_[l]), mounts[l]);
-  }
-  const PointList& obstacles = fusion_->obstacles();
-
-  Input velocity = command_;
-  if (last_odom_ && messageAge(odom_received_, &last_odom_->header) <= kOdometryTimeout) {
-    const auto& t = last_odom_->twist.twist;
-    const Input measured(t.linear.x, t.linear.y, t.angular.z);
-    if (measured.allFinite()) velocity = measured;
-  }
-
-  Input command;
-  const StepResult* result = nullptr;
-  if (config_.controller == "cbmpc") {
-    StepInput input;
-    input.wrench = wrench;
-    input.velocity = velocity;
-    input.obstacles = obstacles;
-    result = &cbmpc_->step(input);
-    command = result->command;
-    solve_times_ms_.push_back(1e3 * result->solve_time_s);
+  report(r);
+  if (r.step != nullptr) {
+    solve_times_ms_.push_back(1e3 * r.solve_time_s);
     if (solve_times_ms_.size() > kSolveTimeWindow) solve_times_ms_.pop_front();
-    last_slack_ = result->max_slack;
+    last_slack_ = r.outcome == supervisor::PeriodOutcome::kDeadlineMissed ? 0.0 : r.step->max_slack;
     std_msgs::Float64 slack;
-    slack.data = result->max_slack;
+    slack.data = last_slack_;
     slack_pub_.publish(slack);
-    last_clearance_ = result->min_clearance;
-    if (result->outcome == StepOutcome::kFallback) {
-      ++fallbacks_;
-      last_fallback_ = std::string(toString(result->reason)) + ": " + result->message;
-      ROS_WARN_STREAM_THROTTLE(1.0, "CB-MPC braking fallback: " << last_fallback_);
-    }
-  } else {
-    command = baseline_->step(velocity, wrench, obstacles, config_.cbmpc.ocp.step_s);
+    last_clearance_ = r.step->min_clearance;
   }
+  work_times_ms_.push_back(1e3 * r.work_time_s);
+  if (work_times_ms_.size() > kSolveTimeWindow) work_times_ms_.pop_front();
+  ROS_DEBUG_NAMED("trace", "action %s outcome %s backup %s obstacles %zu cmd %.4f %.4f %.4f work %.1f ms ages %.3f %.3f",
+                  toString(decision_.action), toString(r.outcome), toString(r.backup),
+                  r.obstacles ? r.obstacles->size() : 0, r.command.x(), r.command.y(),
+                  r.command.z(), 1e3 * r.work_time_s, in.lidars[0].age_s, in.lidars[1].age_s);
 
-  {
-    // Per-period trace; enable with the logger level (rosconsole) of ros.iwander_cbmpc.trace.
-    ROS_DEBUG_NAMED("trace", "action %s obstacles %zu clear %.4f cmd %.4f %.4f %.4f solve %.1f ms ages %.3f %.3f",
-             toString(decision_.action), obstacles.size(), result ? result->min_clearance : -1.0,
-             command.x(), command.y(), command.z(), result ? 1e3 * result->solve_time_s : 0.0,
-             health.scan_age_s[0], health.scan_age_s[1]);
-  }
-  if (decision_.action == SafetyAction::kDegrade && lost_lidar_guard_) {
-    const Input limited = lost_lidar_guard_->limit(command, brake(), decision_.lost_lidar);
-    if (limited != command && cbmpc_) cbmpc_->replaceLastCommand(limited);
-    command = limited;
-  }
-
+  // The plan drawn is the one in force: a late or abandoned plan is not shown as the walker's.
+  const bool plan_in_force = r.outcome == supervisor::PeriodOutcome::kSolved ||
+                             r.outcome == supervisor::PeriodOutcome::kSolvedWithSlack;
   if (marker_pub_.getNumSubscribers() > 0) {
-    marker_pub_.publish(markers_.build({result, &obstacles, wrench, command, decision_},
+    marker_pub_.publish(markers_.build({plan_in_force ? r.step : nullptr, r.obstacles, in.wrench,
+                                        r.command, decision_},
                                        ros::Time::now()));
   }
   if (cloud_pub_.getNumSubscribers() > 0) {
@@ -349,9 +321,10 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     cloud.header.stamp = ros::Time::now();
     sensor_msgs::PointCloud2Modifier modifier(cloud);
     modifier.setPointCloud2FieldsByString(1, "xyz");
-    modifier.resize(fusion_->fused().size());
+    const PointList& fused = supervisor_->fusedCloud();
+    modifier.resize(fused.size());
     sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-    for (const Point2& p : fusion_->fused()) {
+    for (const Point2& p : fused) {
       *x = static_cast<float>(p.x());
       *y = static_cast<float>(p.y());
       *z = 0.0f;
@@ -361,16 +334,38 @@ Input ControllerNode::controlStep(const SteadyTime& now) {
     }
     cloud_pub_.publish(cloud);
   }
-  return command;
+  return r.command;
+}
+
+void ControllerNode::report(const supervisor::PeriodResult& r) {
+  for (int l = 0; l < kLidarCount; ++l) {
+    if (r.new_rejection[l]) {
+      ROS_WARN_STREAM_THROTTLE(1.0, "scan of " << config_.lidar_frames[l]
+                                                << " rejected: " << r.rejection[l]);
+    }
+  }
+  if (!r.decision.reason.empty() &&
+      r.decision.reason.rfind("input from an unexpected source", 0) == 0) {
+    ROS_ERROR_STREAM_THROTTLE(1.0, r.decision.reason);
+  }
+  if (r.outcome == supervisor::PeriodOutcome::kControllerFallback) {
+    last_fallback_ = r.message;
+    ROS_WARN_STREAM_THROTTLE(1.0, "CB-MPC fallback, braking: " << r.message);
+  } else if (r.outcome == supervisor::PeriodOutcome::kDeadlineMissed) {
+    last_fallback_ = std::string("deadline missed: ") + r.message;
+    ROS_WARN_STREAM_THROTTLE(1.0, "deadline missed (" << 1e3 * r.work_time_s << " ms of "
+                                  << 1e3 * config_.supervisor.deadline_s << "): "
+                                  << toString(r.backup));
+  }
 }
 
 void ControllerNode::onControlTick() {
-  Input command = controlStep(ros::SteadyTime::now());
+  const auto period_start = SteadyClock::now();
+  Input command = controlStep(ros::SteadyTime::now(), period_start);
   if (!command.allFinite()) {
-    // Never a non-finite number to the motors: count it and brake.
+    // The supervisor never hands one out; should it, the motors still get none.
     ++non_finite_commands_;
-    command = brake();
-    if (!command.allFinite()) command = Input::Zero();
+    command = Input::Zero();
   }
   publishCommand(command);
   if (wrench_received_) {
@@ -397,7 +392,6 @@ void ControllerNode::publishCommand(const Input& command) {
   twist.linear.y = command.y();
   twist.angular.z = command.z();
   cmd_pub_.publish(twist);
-  command2_ = command_;
   command_ = command;
 }
 
@@ -421,7 +415,8 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   for (int l = 0; l < kLidarCount; ++l) {
     status.add(config_.lidar_frames[l] + " scan rate [Hz]", scan_rate_[l].rate(now));
     status.add(config_.lidar_frames[l] + " scan age [s]", ageOf(scan_received_[l], now));
-    status.add(config_.lidar_frames[l] + " scans rejected", scans_rejected_[l]);
+    status.add(config_.lidar_frames[l] + " scans rejected",
+               supervisor_ ? supervisor_->counters().scans_rejected[l] : 0);
     status.add(config_.lidar_frames[l] + " valid beams [%]", 100.0 * scan_valid_fraction_[l]);
     status.add(config_.lidar_frames[l] + " last rejection",
                scan_rejection_[l].empty() ? std::string("none") : scan_rejection_[l]);
@@ -429,13 +424,22 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("wrench rate [Hz]", wrench_rate_.rate(now));
   status.add("wrench age [s]", ageOf(wrench_received_, now));
   status.add("odometry rate [Hz]", odom_rate_.rate(now));
+  status.add("outcome", toString(outcome_));
+  status.add("backup", toString(backup_));
   status.add("solve time p50 [ms]", percentile(solve_times_ms_, 0.5));
   status.add("solve time p99 [ms]", percentile(solve_times_ms_, 0.99));
   status.add("wrench-to-command latency p50 [ms]", percentile(wrench_latency_ms_, 0.5));
   status.add("wrench-to-command latency p99 [ms]", percentile(wrench_latency_ms_, 0.99));
   status.add("slack in use", last_slack_);
   status.add("min clearance [m]", last_clearance_);
-  status.add("fallbacks", fallbacks_);
+  status.add("period work p99 [ms]", percentile(work_times_ms_, 0.99));
+  status.add("deadline [ms]", 1e3 * config_.supervisor.deadline_s);
+  const supervisor::SupervisorCounters none;
+  const supervisor::SupervisorCounters& counters = supervisor_ ? supervisor_->counters() : none;
+  status.add("fallbacks", counters.controller_fallbacks);
+  status.add("deadline misses", counters.deadline_misses);
+  status.add("shifted-plan periods", counters.shifted_plan_periods);
+  status.add("brakes below a floor", counters.brakes_below_floor);
   status.add("last fallback", last_fallback_);
   status.add("non-finite commands replaced", non_finite_commands_);
 }

@@ -1,6 +1,7 @@
-// The walker's controller as a thin roscpp adapter: it converts messages, asks the watchdog what
-// the inputs allow, runs the core (CB-MPC or the admittance baseline) on a steady timer, and
-// publishes the command, markers and diagnostics. No algorithm lives here.
+// The walker's controller as a thin roscpp adapter: it converts messages, measures their ages,
+// looks up the (fixed) sensor mounts, hands one period's inputs to the ROS-free supervisor
+// (supervisor/control_period_supervisor.h) on a steady timer, and publishes the command,
+// markers and diagnostics. No algorithm lives here.
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -17,10 +18,9 @@
 #include <optional>
 #include <string>
 
-#include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/core/input_watchdog.h"
-#include "iwander_cbmpc/core/variable_admittance.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
+#include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 #include "marker_builder.h"
 #include "node_config.h"
 #include "rate_meter.h"
@@ -42,15 +42,16 @@ class ControllerNode {
   void onControlTick();
 
   // One control period; returns the command that goes to the motors (always finite).
-  Input controlStep(const SteadyTime& now);
+  Input controlStep(const SteadyTime& now, SteadyClock::time_point period_start);
+  /// Logs each change of what the supervisor did, and throttled repeats of faults.
+  void report(const supervisor::PeriodResult& r);
   bool lookupMount(const std::string& frame, perception::MountPose& mount, std::string& why);
   /// The mount of `lidar` as fixed at its first lookup; a later transform that differs is a
   /// fault (described in `fault`), and the fixed one stays in use.
   void holdMount(int lidar, perception::MountPose& mount, std::string& fault);
   /// Who publishes the scans and the wrench: a conflict on any of them, or "".
   std::string publisherConflict(const SteadyTime& now) const;
-  bool wrenchInBase(Wrench& wrench, std::string& why);
-  Input brake() const;
+  bool wrenchInBase(Wrench& wrench, std::string& why, std::string& origin_fault);
   void publishCommand(const Input& command);
   void produceDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& status);
 
@@ -60,10 +61,7 @@ class ControllerNode {
   bool armed_ = false;
   std::string not_armed_reason_;
 
-  std::unique_ptr<CbmpcController> cbmpc_;
-  std::unique_ptr<VariableAdmittance> baseline_;
-  std::unique_ptr<perception::ScanFusion> fusion_;
-  std::unique_ptr<LostLidarGuard> lost_lidar_guard_;
+  std::unique_ptr<supervisor::ControlPeriodSupervisor> supervisor_;
   MarkerBuilder markers_;
 
   tf2_ros::Buffer tf_buffer_;
@@ -81,20 +79,21 @@ class ControllerNode {
   diagnostic_updater::Updater diagnostics_;
 
   std::array<sensor_msgs::LaserScan::ConstPtr, kLidarCount> last_scan_;
+  /// last_scan_ converted once, on receipt, and its sequence (1, 2, ... per LiDAR).
+  std::array<perception::LaserScan, kLidarCount> last_core_scan_;
+  std::array<std::uint64_t, kLidarCount> scan_sequence_{};
   std::array<std::optional<SteadyTime>, kLidarCount> scan_received_;
   geometry_msgs::WrenchStamped::ConstPtr last_wrench_;
   std::optional<SteadyTime> wrench_received_;
   nav_msgs::Odometry::ConstPtr last_odom_;
   std::optional<SteadyTime> odom_received_;
-  std::array<std::uint64_t, kLidarCount> scans_rejected_{};
   std::array<std::optional<perception::MountPose>, kLidarCount> fixed_mount_;
+  /// The FT sensor's transform as fixed at its first lookup (it is bolted on, like the LiDARs).
+  std::optional<geometry_msgs::Transform> fixed_ft_mount_;
   std::array<PublisherMonitor, kLidarCount> scan_publishers_;
   PublisherMonitor wrench_publishers_;
-  /// Why the last scan of each LiDAR was rejected (empty: accepted), and which message that
-  /// was: a rejection is counted and logged once per message, not once per period.
+  /// What the last period saw of each scan (supervisor::PeriodResult).
   std::array<std::string, kLidarCount> scan_rejection_;
-  std::array<const sensor_msgs::LaserScan*, kLidarCount> rejection_counted_{};
-  /// perception::validBeamFraction of the last scan; 0 while it is rejected.
   std::array<double, kLidarCount> scan_valid_fraction_{{1.0, 1.0}};
   /// The most severe action decided since the last /diagnostics report, and why.
   SafetyAction worst_action_ = SafetyAction::kNormal;
@@ -104,12 +103,14 @@ class ControllerNode {
   RateMeter wrench_rate_;
   RateMeter odom_rate_;
 
-  Input command_ = Input::Zero();   // u_{-1}: last command sent
-  Input command2_ = Input::Zero();  // u_{-2}
+  Input command_ = Input::Zero();   // the last command sent
   SafetyDecision decision_;
+  supervisor::PeriodOutcome outcome_ = supervisor::PeriodOutcome::kStopped;
+  supervisor::Backup backup_ = supervisor::Backup::kNone;
+  std::string last_logged_;  ///< action, outcome and backup of the last period logged
   std::deque<double> solve_times_ms_;
+  std::deque<double> work_times_ms_;      // the period's work against the deadline
   std::deque<double> wrench_latency_ms_;  // wrench receipt -> command published, per period
-  std::uint64_t fallbacks_ = 0;
   std::string last_fallback_;
   double last_slack_ = 0.0;
   double last_clearance_ = 0.0;

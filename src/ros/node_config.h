@@ -9,6 +9,7 @@
 #include "iwander_cbmpc/core/input_watchdog.h"
 #include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
+#include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -23,6 +24,10 @@ struct NodeConfig {
   VariableAdmittanceSettings admittance_baseline;
   perception::FusionSettings fusion;
   WatchdogSettings watchdog;
+  supervisor::SupervisorSettings supervisor;
+  /// Test hook (off unless its probability is > 0): seeded solve delays, slept on the steady
+  /// clock up to the deadline. Never on a walker with a person in it.
+  supervisor::LatencyInjectionSettings solve_latency;
 };
 
 /// The settings that follow another one (parameter_loader.cpp applies this after reading the

@@ -218,6 +218,28 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_force; }),
       doubleEntry("watchdog/max_plausible_torque",
                   [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_torque; }),
+      doubleEntry("supervisor/deadline_s",
+                  [](NodeConfig& c) -> double& { return c.supervisor.deadline_s; }),
+      intEntry("supervisor/max_shifted_plan_periods",
+               [](NodeConfig& c) -> int& { return c.supervisor.max_shifted_plan_periods; }),
+      doubleEntry("test_hooks/solve_latency/probability",
+                  [](NodeConfig& c) -> double& { return c.solve_latency.probability; }),
+      doubleEntry("test_hooks/solve_latency/scale_s",
+                  [](NodeConfig& c) -> double& { return c.solve_latency.scale_s; }),
+      doubleEntry("test_hooks/solve_latency/shape",
+                  [](NodeConfig& c) -> double& { return c.solve_latency.shape; }),
+      doubleEntry("test_hooks/solve_latency/max_delay_s",
+                  [](NodeConfig& c) -> double& { return c.solve_latency.max_delay_s; }),
+      {"test_hooks/solve_latency/seed",
+       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+         if (v.getType() != XmlRpcValue::TypeInt || static_cast<int>(XmlRpcValue(v)) < 0) {
+           why = "expected an integer >= 0";
+           return false;
+         }
+         c.solve_latency.seed = static_cast<std::uint32_t>(static_cast<int>(XmlRpcValue(v)));
+         return true;
+       },
+       [](const NodeConfig& c) { return std::to_string(c.solve_latency.seed); }},
   };
 }
 
@@ -263,9 +285,19 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   add("baseline/", validate(c.admittance_baseline));
   add("fusion/", c.fusion.validate());
   add("watchdog/", c.watchdog.validate());
+  for (auto x : c.supervisor.validate(c.cbmpc.ocp.step_s)) {
+    std::replace(x.key.begin(), x.key.end(), '.', '/');
+    result.errors.push_back("~" + x.key + ": " + x.message);
+  }
+  for (auto x : c.solve_latency.validate()) {
+    std::replace(x.key.begin(), x.key.end(), '.', '/');
+    result.errors.push_back("~" + x.key + ": " + x.message);
+  }
   // Only values each struct accepts are judged against the envelope: one reason per field.
   if (result.errors.empty()) {
-    for (const auto& x : checkSafeEnvelope(c.cbmpc, c.watchdog, c.rate_hz)) {
+    std::vector<SettingsViolation> outside = checkSafeEnvelope(c.cbmpc, c.watchdog, c.rate_hz);
+    for (const auto& x : c.supervisor.checkSafeEnvelope(c.cbmpc.ocp.step_s)) outside.push_back(x);
+    for (const auto& x : outside) {
       std::string key = x.key;
       std::replace(key.begin(), key.end(), '.', '/');
       result.errors.push_back("~" + key + ": " + x.message);

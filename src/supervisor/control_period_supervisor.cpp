@@ -47,6 +47,21 @@ std::vector<SettingsViolation> SupervisorSettings::validate(double step_s) const
   return v;
 }
 
+std::vector<SettingsViolation> SupervisorSettings::checkSafeEnvelope(double step_s) const {
+  std::vector<SettingsViolation> v;
+  if (!(deadline_s >= 0.3 * step_s && deadline_s <= 0.9 * step_s)) {
+    v.push_back({"supervisor.deadline_s",
+                 "outside the safe envelope [0.3, 0.9] x ocp.step_s: the solve or the publishing "
+                 "would get too little of the period"});
+  }
+  if (max_shifted_plan_periods > 5) {
+    v.push_back({"supervisor.max_shifted_plan_periods",
+                 "outside the safe envelope [0, 5]: a plan of a push that may have ended would be "
+                 "followed for more than 0.5 s"});
+  }
+  return v;
+}
+
 namespace {
 
 perception::FusionSettings fusionOf(const SupervisorConfig& c) {

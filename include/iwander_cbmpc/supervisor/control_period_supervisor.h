@@ -62,6 +62,10 @@ struct SupervisorSettings {
 
   /// Checks against the control period T = ocp.step_s.
   std::vector<SettingsViolation> validate(double step_s) const;
+  /// The walker's envelope (core/safe_envelope.h has the others): deadline_s in [0.3 T, 0.9 T]
+  /// (less leaves the solver too little of the period; more, the publishing too little) and
+  /// max_shifted_plan_periods <= 5 (0.5 s on a plan of a push that may have ended).
+  std::vector<SettingsViolation> checkSafeEnvelope(double step_s) const;
 };
 
 struct SupervisorConfig {
