@@ -42,10 +42,11 @@ iwander_gtest(sim test_stall_analysis iwander_cbmpc_sim)
 add_test(NAME test_campaign_50
   COMMAND $<TARGET_FILE:cbmpc_campaign> --episodes 50 --jobs 2 --seed 1 --max-solve-time 2
           --inject-latency 0.3 --out ${CMAKE_CURRENT_BINARY_DIR}/campaign_50)
-# 80-90 s in the plain build, 342 s under ASan + UBSan (with the stall analysis and the path
-# search of unreached episodes) on the 2-core VM: the timeout leaves room for a slower machine.
+# About 150 s in the plain build on the 2-core AMD EPYC VM (with the stall analysis and the
+# path search of unreached episodes), several times that under ASan + UBSan: the timeout
+# leaves room for a slower machine.
 # Two worker threads: not beside the real-time fault rostests (see test_catkin_workspace).
-set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 900
+set_tests_properties(test_campaign_50 PROPERTIES LABELS "integration" TIMEOUT 1800
   RESOURCE_LOCK simulator_stack)
 
 # Scan fusion: links only the perception library (PCL stays behind it).
@@ -155,7 +156,7 @@ if(IWANDER_BUILD_ROS)
     "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost")
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
           future_stamp admittance_forward_push tf_lost scan_wrong_frame scan_second_publisher
-          mount_moved future_odom sim_front_cbmpc
+          mount_moved ft_mount_moved deadline_missed_wall future_odom sim_front_cbmpc
           sim_front_admittance
           sim_corridor_cbmpc sim_corridor_reversed_cbmpc
           fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0

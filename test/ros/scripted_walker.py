@@ -214,6 +214,24 @@ class ScriptedWalker(unittest.TestCase):
         if expect_reason:
             reasons = " | ".join(self.reasons_seen)
             self.assertIn(expect_reason, reasons, "/diagnostics reasons: %s" % reasons)
+        if rospy.get_param("~expect_deadline_misses", False):
+            # The supervisor reports its deadline misses as their own outcome and counter.
+            misses = int(self.diagnostics.get("deadline misses", "0"))
+            self.assertGreater(misses, 0, "no deadline miss reported: %s" % self.diagnostics)
+        periods = [b[0] - a[0] for a, b in zip(commands, commands[1:])]
+        if periods:
+            periods.sort()
+            pick = lambda q: periods[min(len(periods) - 1, int(math.ceil(q * len(periods))) - 1)]
+            rospy.loginfo("cmd_vel period p50 %.1f ms p99 %.1f ms max %.1f ms over %d periods",
+                          1e3 * pick(0.5), 1e3 * pick(0.99), 1e3 * periods[-1], len(periods))
+            report = rospy.get_param("~report_file", "")
+            if report:
+                # One line per run for bench/bench_cmd_vel_period.sh.
+                with open(report, "a") as f:
+                    f.write("%.2f %.2f %.2f %d %s %s\n" % (
+                        1e3 * pick(0.5), 1e3 * pick(0.99), 1e3 * periods[-1], len(periods),
+                        self.diagnostics.get("deadline misses", "n/a"),
+                        self.diagnostics.get("period work p99 [ms]", "n/a")))
         if scenario == "forward_push":
             self.assertGreater(max(c[1] for c in commands), rospy.get_param("~min_peak_vx"))
             self.assertGreater(pose[0], rospy.get_param("~min_travel"))
@@ -243,6 +261,8 @@ class ScriptedWalker(unittest.TestCase):
             speed = lambda c: math.hypot(c[1], c[2])
             self.assertGreater(max(speed(c) for c in commands), 0.2, "walker never moved")
             self.assertLess(speed(commands[-1]), 1e-6, "did not come to rest")
+        elif scenario == "bench":
+            pass  # bench/bench_cmd_vel_period.sh: the figures above, no contact, nothing else
         elif scenario == "unarmed":
             self.assertTrue(all(c[1:] == (0.0, 0.0, 0.0) for c in commands), "moved while unarmed")
         else:

@@ -6,6 +6,8 @@ publishes what a spoofing or misconfigured node would, until shut down.
                      every beam +Inf: "open space", while the real LiDAR sees a wall
           tf_mount   /tf base_link -> lidar_front_right, 40 Hz, turned by pi: the LiDAR's
                      points thrown behind the walker
+          tf_ft_mount  /tf base_link -> ft_sensor, 40 Hz, turned by pi about z: the user's
+                     push read backwards
   ~start_speed  [m/s] (0.2)
 """
 import math
@@ -27,7 +29,7 @@ def main():
     rospy.Subscriber("cmd_vel", Twist,
                      lambda m: moving.set() if math.hypot(m.linear.x, m.linear.y) > start_speed else None)
     scan_pub = rospy.Publisher("scan_front_right", LaserScan, queue_size=1) if kind == "scan" else None
-    tf_pub = tf2_ros.TransformBroadcaster() if kind == "tf_mount" else None
+    tf_pub = tf2_ros.TransformBroadcaster() if kind in ("tf_mount", "tf_ft_mount") else None
     while not moving.wait(0.05):
         if rospy.is_shutdown():
             return
@@ -42,7 +44,14 @@ def main():
             msg.range_min, msg.range_max = 0.05, 5.0
             msg.ranges = [math.inf] * (int(round((FOV_MAX - FOV_MIN) / STEP)) + 1)
             scan_pub.publish(msg)
-        if tf_pub:
+        if tf_pub and kind == "tf_ft_mount":
+            t = TransformStamped()
+            t.header.stamp = now
+            t.header.frame_id, t.child_frame_id = "base_link", "ft_sensor"
+            t.transform.translation.z = 1.0
+            t.transform.rotation.z, t.transform.rotation.w = 1.0, 0.0
+            tf_pub.sendTransform(t)
+        elif tf_pub:
             mx, my, myaw = MOUNTS["front_right"]
             t = TransformStamped()
             t.header.stamp = now
