@@ -9,10 +9,11 @@
 # Prints per condition the period p50 / p99 / max [ms], the periods counted, the deadline misses
 # the node reported and its period-work p99 [ms], and the CPU model. A benchmark, not a test: it
 # fails only if a run does not complete.
-#   usage: bench/bench_cmd_vel_period.sh [DURATION_S (60)]   (after scripts/build.sh)
+#   usage: bench/bench_cmd_vel_period.sh [DURATION_S (60)]
+#   (after scripts/run_tests.sh, or scripts/install_deps.sh and scripts/build.sh: it needs rostest)
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
-  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
 root="$(cd "$(dirname "$0")/.." && pwd)"

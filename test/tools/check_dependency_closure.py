@@ -16,7 +16,8 @@ of the right type whose Debian packages include that one:
     required or important).
 The type matters: the demo installs without test dependencies, so what the build, the launch
 files and the demo scripts use must be a build or run dependency. A usage under test/ or fuzz/
-(or a script named *test* or *fuzz*) may use any declared key.
+(or a script named *test* or *fuzz*), or a benchmark script under bench/ (run after the full
+install_deps.sh, as the tests are), may use any declared key.
 
   check_dependency_closure.py SOURCE_DIR                  the check; exit 1 on a gap
   check_dependency_closure.py SOURCE_DIR --drop KEY       the same as if KEY were not declared
@@ -81,7 +82,8 @@ def repository_files(root, suffixes=None, names=None):
 
 def need_of(root, path):
     rel = path.relative_to(root).as_posix()
-    if rel.startswith(("test/", "fuzz/")) or re.search(r"(test|fuzz)", path.name):
+    if rel.startswith(("test/", "fuzz/")) or re.search(r"(test|fuzz)", path.name) or (
+            rel.startswith("bench/") and path.suffix in (".sh", ".py", ".test")):
         return ANY
     return None  # the caller's kind decides
 
