@@ -9,7 +9,7 @@
 # Prints per condition the period p50 / p99 / max [ms], the periods counted, the deadline misses
 # the node reported and its period-work p99 [ms], and the CPU model. A benchmark, not a test: it
 # fails only if a run does not complete.
-#   usage: bench/bench_cmd_vel_period.sh [DURATION_S (60)]
+#   usage: bench/bench_cmd_vel_period.sh [DURATION_S (60) [HORIZON_STEPS (20)]]
 #   (after scripts/run_tests.sh, or scripts/install_deps.sh and scripts/build.sh: it needs rostest)
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
@@ -18,6 +18,7 @@ if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
 fi
 root="$(cd "$(dirname "$0")/.." && pwd)"
 duration="${1:-60}"
+horizon="${2:-20}"
 # shellcheck source=../scripts/ros_env.sh
 source "$root/scripts/ros_env.sh"
 # The test nodes (scripted_walker.py) live in the source tree, as in the CTest rostests.
@@ -32,18 +33,25 @@ run() {
     for _ in $(seq "$(nproc)"); do (while :; do :; done) & busy_pids+=($!); done
   fi
   /usr/bin/rostest --pkgdir="$root" --package=iwander_cbmpc "$root/bench/cmd_vel_period.test" \
-    probability:="$probability" duration:="$duration" report_file:="$out/$name" > "$out/$name.log" 2>&1 ||
+    probability:="$probability" duration:="$duration" horizon_steps:="$horizon" \
+    report_file:="$out/$name" > "$out/$name.log" 2>&1 ||
     { stop_busy; echo "run '$name' failed:"; tail -20 "$out/$name.log"; exit 1; }
   stop_busy
 }
-run idle 0.0 0
-run injected 0.3 0
-run busy 0.0 1
-run busy_injected 0.3 1
-echo "cmd_vel period of cbmpc_controller_node, ${duration} s per condition, $(nproc) cores,"
+conditions="${CONDITIONS:-idle injected busy busy_injected}"  # a subset: CONDITIONS="idle busy"
+for name in $conditions; do
+  case "$name" in
+    idle) run idle 0.0 0 ;;
+    injected) run injected 0.3 0 ;;
+    busy) run busy 0.0 1 ;;
+    busy_injected) run busy_injected 0.3 1 ;;
+    *) echo "unknown condition $name"; exit 2 ;;
+  esac
+done
+echo "cmd_vel period of cbmpc_controller_node, N = $horizon, ${duration} s per condition, $(nproc) cores,"
 echo "CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 printf "%-16s %8s %8s %8s %8s %8s %12s\n" condition p50_ms p99_ms max_ms periods misses work_p99_ms
-for name in idle injected busy busy_injected; do
+for name in $conditions; do
   read -r p50 p99 max n misses work < "$out/$name"
   printf "%-16s %8s %8s %8s %8s %8s %12s\n" "$name" "$p50" "$p99" "$max" "$n" "$misses" "$work"
 done
