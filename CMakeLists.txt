@@ -181,6 +181,10 @@ target_compile_definitions(cbmpc_bench_closed_loop PRIVATE
   IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
 iwander_warnings(cbmpc_bench_closed_loop)
 
+add_executable(cbmpc_bench_transparency bench/bench_transparency.cpp)
+target_link_libraries(cbmpc_bench_transparency PRIVATE iwander_cbmpc_sim)
+iwander_warnings(cbmpc_bench_transparency)
+
 add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
 target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception)
 iwander_warnings(cbmpc_bench_scan_fusion)
@@ -202,7 +206,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol cbmpc_campaign
   cbmpc_bench_closed_loop cbmpc_bench_scaling
-  cbmpc_bench_scan_fusion
+  cbmpc_bench_scan_fusion cbmpc_bench_transparency
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)
 # The simulator's world files; with ROS on they come with the whole config folder above.

@@ -33,6 +33,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   safety_margin: 0.01           # distance kept from every point [m] (not in the paper)
 #   row_face: largest_row         # face a row imposes beyond a corner; largest_value: the paper's
 #   corner_face_margin: 0.02      # the smaller face needs floor + this [m] (not in the paper)
+#   effort_term: absolute         # R on u (Eq. 3 literally); reference_deviation: on u - u_ref
 # solver:
 #   max_solve_time_s: 0.05        # budget per step [s]; the last feasible plan or braking beyond
 #   feasibility_tolerance: 1.0e-6 # exact re-check of every CBF row [m/s]
@@ -54,6 +55,11 @@ lidar_rear_left_frame: lidar_rear_left
 #   scan_timeout_s: 0.1           # a scan older than this is stale (4 periods at 40 Hz) [s]
 #   wrench_timeout_s: 0.2         # [s]
 #   future_tolerance_s: 0.05      # [s]
-#   min_valid_beam_fraction: 0.5  # a scan with fewer non-NaN beams is blind [-]
+#   min_valid_beam_fraction: 0.5  # a scan with fewer valid beams is blind [-]
 #   max_plausible_force: 200.0    # a larger planar force brakes (a fall, a fault) [N]
 #   max_plausible_torque: 40.0    # [N m]
+# supervisor:
+#   deadline_s: 0.08              # the period's command is due this long after it starts [s]
+#   max_shifted_plan_periods: 3   # missed deadlines in a row on the last plan's tail, then brake
+# test_hooks:                     # never on a walker with a person in it
+#   solve_latency: {probability: 0.0, scale_s: 0.02, shape: 1.2, max_delay_s: 5.0, seed: 1}

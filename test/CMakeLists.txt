@@ -17,7 +17,7 @@ endfunction()
 
 foreach(suite test_kinematics test_footprint_cbf test_admittance_reference test_ocp_model
         test_settings test_braking test_cbmpc_controller test_variable_admittance test_metrics
-        test_input_watchdog test_safe_envelope)
+        test_input_watchdog test_safe_envelope test_effort_term)
   iwander_gtest(core ${suite} iwander_cbmpc_core)
 endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.
@@ -116,7 +116,7 @@ set(IWANDER_CLI_EXECUTABLES
   $<TARGET_FILE:cbmpc_campaign> $<TARGET_FILE:cbmpc_demo_closed_loop> $<TARGET_FILE:cbmpc_protocol>
   $<TARGET_FILE:cbmpc_sim_trial> $<TARGET_FILE:cbmpc_solve_instances>
   $<TARGET_FILE:cbmpc_bench_closed_loop> $<TARGET_FILE:cbmpc_bench_scaling>
-  $<TARGET_FILE:cbmpc_bench_scan_fusion>)
+  $<TARGET_FILE:cbmpc_bench_scan_fusion> $<TARGET_FILE:cbmpc_bench_transparency>)
 if(IWANDER_BUILD_ROS)
   list(APPEND IWANDER_CLI_EXECUTABLES $<TARGET_FILE:cbmpc_controller_node>
        $<TARGET_FILE:cbmpc_simulator_node>)

@@ -59,6 +59,7 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   const int n = settings_.ocp.horizon_steps;
   const std::size_t max_points = static_cast<std::size_t>(settings_.ocp.max_obstacles);
   data_.reference.reserve(n + 1);
+  data_.reference_inputs.reserve(n);
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
   warm_.assign(n, Input::Zero());
@@ -153,6 +154,12 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
     data_.row_face = settings_.ocp.row_face;
+    data_.effort_term = settings_.ocp.effort_term;
+    if (data_.effort_term == EffortTerm::kReferenceDeviation) {
+      referenceInputs(data_.reference, settings_.ocp.step_s, data_.reference_inputs);
+    } else {
+      data_.reference_inputs.clear();
+    }
     // Every point is kept at the safety margin; one already closer (or inside the footprint)
     // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
@@ -203,6 +210,17 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
       data.barrier_floor.size() != data.obstacles.size()) {
     setMessage("barrier_floor must be empty or have one entry per obstacle");
     invalid = true;
+  }
+  if (!invalid && !data.reference_inputs.empty() &&
+      static_cast<int>(data.reference_inputs.size()) != n) {
+    setMessage("reference_inputs must be empty or have N = %d inputs", n);
+    invalid = true;
+  }
+  for (std::size_t k = 0; !invalid && k < data.reference_inputs.size(); ++k) {
+    if (!data.reference_inputs[k].allFinite()) {
+      setMessage("reference input %zu is not finite", k);
+      invalid = true;
+    }
   }
   if (!invalid && !(data.previous_input.allFinite() && data.previous_input2.allFinite())) {
     setMessage("previous inputs are not finite");

@@ -31,6 +31,17 @@ void chainStateGradient(const Rollout& r, int k, double step_s, const Eigen::Vec
 
 }  // namespace
 
+void referenceInputs(const StateTrajectory& reference, double step_s, InputSequence& inputs) {
+  const std::size_t n = reference.empty() ? 0 : reference.size() - 1;
+  inputs.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const State d = (reference[k + 1] - reference[k]) / step_s;
+    const double c = std::cos(reference[k].z());
+    const double s = std::sin(reference[k].z());
+    inputs[k] = Input(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  }
+}
+
 OcpModel::OcpModel(const OcpSettings& ocp, const FootprintSettings& footprint)
     : ocp_(ocp), cbf_(footprint), horizon_(ocp.horizon_steps), step_s_(ocp.step_s) {}
 
@@ -90,14 +101,17 @@ double OcpModel::cost(const OcpData& data, const InputSequence& u, const std::ve
     }
   }
 
+  const bool deviation = data.effort_term == EffortTerm::kReferenceDeviation &&
+                         static_cast<int>(data.reference_inputs.size()) == n;
   for (int k = 0; k < n; ++k) {
-    j += (rw.array() * u[k].array().square()).sum();
+    const Input effort = deviation ? Input(u[k] - data.reference_inputs[k]) : u[k];
+    j += (rw.array() * effort.array().square()).sum();
     const Input& u1 = k >= 1 ? u[k - 1] : data.previous_input;
     const Input& u2 = k >= 2 ? u[k - 2] : (k == 1 ? data.previous_input : data.previous_input2);
     const Eigen::Vector3d jerk = (u[k] - 2.0 * u1 + u2) * inv_t2;
     j += (kw.array() * jerk.array().square()).sum();
     if (grad_u) {
-      (*grad_u)[k] += 2.0 * rw.cwiseProduct(u[k]);
+      (*grad_u)[k] += 2.0 * rw.cwiseProduct(effort);
       const Eigen::Vector3d dj = 2.0 * kw.cwiseProduct(jerk) * inv_t2;
       (*grad_u)[k] += dj;
       if (k >= 1) (*grad_u)[k - 1] -= 2.0 * dj;

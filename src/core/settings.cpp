@@ -63,6 +63,24 @@ bool parseRowFace(const std::string& text, RowFace& rule) {
   return false;
 }
 
+const char* toString(EffortTerm term) {
+  switch (term) {
+    case EffortTerm::kAbsolute: return "absolute";
+    case EffortTerm::kReferenceDeviation: return "reference_deviation";
+  }
+  return "unknown";
+}
+
+bool parseEffortTerm(const std::string& text, EffortTerm& term) {
+  for (EffortTerm t : {EffortTerm::kAbsolute, EffortTerm::kReferenceDeviation}) {
+    if (text == toString(t)) {
+      term = t;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::vector<SettingsViolation> CbmpcSettings::validate() const {
   std::vector<SettingsViolation> out;
   Checker c(out);
@@ -86,6 +104,11 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
           "must be 0 (largest_value) or 1 (largest_row)");
   }
   c.nonNegative("ocp.corner_face_margin", ocp.corner_face_margin, "[m]");
+  if (ocp.effort_term != EffortTerm::kAbsolute &&
+      ocp.effort_term != EffortTerm::kReferenceDeviation) {
+    c.add("ocp.effort_term", static_cast<int>(ocp.effort_term),
+          "must be 0 (absolute) or 1 (reference_deviation)");
+  }
   c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
   c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");
   c.nonNegative("solver.constraint_backoff", solver.constraint_backoff, "[m/s]");

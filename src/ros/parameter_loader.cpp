@@ -155,6 +155,16 @@ std::vector<Entry> table() {
        [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.row_face)); }},
       doubleEntry("ocp/corner_face_margin",
                   [](NodeConfig& c) -> double& { return c.cbmpc.ocp.corner_face_margin; }),
+      {"ocp/effort_term",
+       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+         if (v.getType() != XmlRpcValue::TypeString ||
+             !parseEffortTerm(static_cast<std::string>(XmlRpcValue(v)), c.cbmpc.ocp.effort_term)) {
+           why = "expected \"reference_deviation\" or \"absolute\"";
+           return false;
+         }
+         return true;
+       },
+       [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.effort_term)); }},
       doubleEntry("solver/max_solve_time_s",
                   [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
       doubleEntry("solver/feasibility_tolerance",

@@ -92,7 +92,11 @@ static double naiveCost(const OcpSettings& ocp, const OcpData& data, const Input
   double jerk = 0.0;
   for (int k = 0; k < n; ++k) {
     for (int d = 0; d < 3; ++d) {
-      effort += ocp.weight_effort[d] * u[k][d] * u[k][d];
+      // The deviation form subtracts the reference's own input (ocp_model.h).
+      const bool deviation = data.effort_term == iwander_cbmpc::EffortTerm::kReferenceDeviation &&
+                             static_cast<int>(data.reference_inputs.size()) == n;
+      const double e = u[k][d] - (deviation ? data.reference_inputs[k][d] : 0.0);
+      effort += ocp.weight_effort[d] * e * e;
       const double j = (at(k, d) - 2.0 * at(k - 1, d) + at(k - 2, d)) / (t * t);
       jerk += ocp.weight_jerk[d] * j * j;
     }
@@ -166,6 +170,77 @@ TEST(OcpModel, CostMatchesANaiveEvaluationAtRandomInputs) {
         << "trial " << trial;
     EXPECT_NEAR(model.cost(data, u, slack, r, nullptr, nullptr), expected, 1e-12 * expected)
         << "trial " << trial;
+  }
+}
+
+static OcpData withReferenceDeviation(OcpData data, std::mt19937& /*rng*/, double step_s) {
+  data.effort_term = iwander_cbmpc::EffortTerm::kReferenceDeviation;
+  iwander_cbmpc::referenceInputs(data.reference, step_s, data.reference_inputs);
+  return data;
+}
+
+TEST(OcpModel, ReferenceInputsRollOutOntoTheReference) {
+  // By hand: N = 2, T = 0.1, reference (0,0,0) -> (0.1, 0, pi/2) -> (0.1, 0.1, pi/2): first a
+  // step of 1 m/s ahead while turning at 5 pi rad/s, then 1 m/s along body x from heading pi/2
+  // (start-frame +y).
+  const double t = 0.1;
+  const iwander_cbmpc::StateTrajectory ref{State::Zero(), State(0.1, 0.0, M_PI / 2),
+                                           State(0.1, 0.1, M_PI / 2)};
+  InputSequence u;
+  iwander_cbmpc::referenceInputs(ref, t, u);
+  ASSERT_EQ(u.size(), 2u);
+  EXPECT_VEC_NEAR(u[0], Input(1.0, 0.0, 5.0 * M_PI), 1e-12);
+  EXPECT_VEC_NEAR(u[1], Input(1.0, 0.0, 0.0), 1e-12);
+  // And generally: the Euler rollout of the reference inputs is the reference.
+  const OcpModel model = defaultModel();
+  std::mt19937 rng(41u);
+  const OcpData data = randomData(rng, model.horizon());
+  iwander_cbmpc::referenceInputs(data.reference, model.step(), u);
+  const Rollout r = rolloutOf(model, u);
+  for (int k = 0; k <= model.horizon(); ++k) {
+    EXPECT_VEC_NEAR(r.states[k], data.reference[k], 1e-12) << "k " << k;
+  }
+}
+
+TEST(OcpModel, ReferenceDeviationCostMatchesANaiveEvaluation) {
+  const OcpModel model = defaultModel();
+  std::mt19937 rng(43u);
+  for (int trial = 0; trial < 8; ++trial) {
+    const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
+    const InputSequence u = randomInputs(rng, model.horizon());
+    const double expected = naiveCost(model.settings(), data, u, {});
+    EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr), expected,
+                1e-12 * expected)
+        << "trial " << trial;
+  }
+}
+
+TEST(OcpModel, ReferenceDeviationCostVanishesAlongTheReferenceWithoutJerkWeight) {
+  // u = u_ref: no tracking error and no effort deviation, so only the jerk term could be left.
+  const OcpModel model = defaultModel();
+  std::mt19937 rng(47u);
+  const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
+  const InputSequence& u = data.reference_inputs;
+  OcpSettings no_jerk = model.settings();
+  no_jerk.weight_jerk.setZero();
+  const OcpModel without_jerk(no_jerk, FootprintSettings());
+  EXPECT_NEAR(without_jerk.cost(data, u, {}, rolloutOf(without_jerk, u), nullptr, nullptr), 0.0,
+              1e-18);
+}
+
+TEST(OcpModel, ReferenceDeviationCostGradientMatchesFiniteDifferences) {
+  const OcpModel model = defaultModel();
+  std::mt19937 rng(53u);
+  for (int trial = 0; trial < 5; ++trial) {
+    const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
+    const InputSequence u = randomInputs(rng, model.horizon());
+    InputSequence grad_u;
+    model.cost(data, u, {}, rolloutOf(model, u), &grad_u, nullptr);
+    const auto j_of_u = [&](const InputSequence& v) {
+      return model.cost(data, v, {}, rolloutOf(model, v), nullptr, nullptr);
+    };
+    const Eigen::VectorXd fd_u = flatten(centralDifferenceGradient(j_of_u, u));
+    EXPECT_VEC_NEAR(flatten(grad_u), fd_u, gradientTolerance(fd_u, 1e-6)) << "trial " << trial;
   }
 }
 

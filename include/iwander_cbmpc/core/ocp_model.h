@@ -1,6 +1,6 @@
 // The CB-MPC optimal control problem of paper Eq. (12), single shooting in the inputs.
 //
-//   J(u, s) = sum_{k=1..N} ||x_k - x_ref_k||_Q^2 + sum_{k=0..N-1} ||u_k||_R^2
+//   J(u, s) = sum_{k=1..N} ||x_k - x_ref_k||_Q^2 + sum_{k=0..N-1} ||u_k - e u_ref_k||_R^2
 //           + sum_{k=0..N-1} ||(u_k - 2 u_{k-1} + u_{k-2}) / T^2||_K^2
 //           + sum_{k=0..N-1} (rho_1 s_k + rho_2 s_k^2)                      (cost, Eq. (3))
 //   x_0 = 0, x_{k+1} = x_k + T g(x_k, u_k)                                    (Eq. (2))
@@ -9,6 +9,10 @@
 //             (or, with RowFace::kLargestRow, the separating face with the largest row)
 //   s_k >= 0,  |u_{k,d}| <= u_max_d
 //
+// e = 0 (EffortTerm::kAbsolute, the paper's Eq. (3) read literally) or 1
+// (kReferenceDeviation): u_ref_k = [Rot(-th_ref_k) (p_ref_{k+1} - p_ref_k); th_ref_{k+1} -
+// th_ref_k] / T is the input whose Euler rollout is the reference itself, so with e = 1 the
+// plan u = u_ref costs nothing but its jerk: in free space the walker follows its admittance.
 // u_{-1}, u_{-2} are the last two applied commands, so k = 0, 1 of the jerk term reach into the
 // past. The paper sums the tracking error from k = 0, where it is identically zero (x_0 = x_ref_0
 // = 0); we sum from k = 1 to N so that the final predicted pose is tracked too. The slack
@@ -36,9 +40,16 @@ struct OcpData {
   /// Which face a row imposes. The default is the paper's and the benchmark's problem; the
   /// controller's step() uses OcpSettings::row_face.
   RowFace row_face = RowFace::kLargestValue;
+  /// What R penalises (the default is the paper's literal term, the benchmark's problem); with
+  /// kReferenceDeviation, reference_inputs holds u_ref_0 .. u_ref_{N-1} (referenceInputs()).
+  EffortTerm effort_term = EffortTerm::kAbsolute;
+  InputSequence reference_inputs;
 
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
 };
+
+/// u_ref_k of the reference (see the file comment): N inputs from N + 1 poses.
+void referenceInputs(const StateTrajectory& reference, double step_s, InputSequence& inputs);
 
 /// Cached quantities of one rollout; reused by cost and row evaluations.
 struct Rollout {

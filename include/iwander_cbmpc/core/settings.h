@@ -32,6 +32,23 @@ enum class RowFace : int {
 const char* toString(RowFace rule);
 bool parseRowFace(const std::string& text, RowFace& rule);
 
+/// The effort term of the OCP's cost (ocp_model.h).
+enum class EffortTerm : int {
+  /// sum_k ||u_k||^2_R: paper Eq. (3) read literally, and the solver benchmark's definition. It
+  /// pulls every command toward zero: with Table II's weights the walker settles well below the
+  /// admittance velocity F / D (docs/transparency.md has the effective damping).
+  kAbsolute = 0,
+  /// sum_k ||u_k - u_ref_k||^2_R, u_ref_k the input that moves the base along the admittance
+  /// reference (ocp_model.h): the paper's "penalizing deviations from the reference trajectory
+  /// in state and control space". In free space the optimum is u = u_ref: the walker feels
+  /// exactly like its admittance model (effective damping D).
+  kReferenceDeviation = 1,
+};
+
+/// "absolute" or "reference_deviation" (toString's names); false for anything else.
+const char* toString(EffortTerm term);
+bool parseEffortTerm(const std::string& text, EffortTerm& term);
+
 /// The optimal control problem of paper Eq. (12) with the slack penalty made explicit.
 struct OcpSettings {
   int horizon_steps = 20;                          ///< N_c [steps] (Table II)
@@ -68,6 +85,13 @@ struct OcpSettings {
   /// finer near-field points appear). With 0 the walker drove at such a jamb at 0.5 m/s and met
   /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there.
   double corner_face_margin = 0.02;
+  /// What the effort weight R penalises (EffortTerm). The paper's text reads both ways. The
+  /// default is still the literal term, with which every safety figure of the README was
+  /// measured; reference_deviation makes the walker as heavy as its admittance model and no
+  /// heavier (docs/transparency.md), and becomes the default once the campaign and the fault
+  /// table are measured with it. The solver benchmark keeps the literal term, as its
+  /// definition requires.
+  EffortTerm effort_term = EffortTerm::kAbsolute;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.
