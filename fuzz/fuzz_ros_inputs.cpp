@@ -272,15 +272,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::array<supervisor::ControlPeriodSupervisor*, 2> supervisors{};
   std::array<std::unique_ptr<supervisor::ControlPeriodSupervisor>, 2> owned;
   for (int k = 0; k < 2; ++k) {
-    supervisor::SupervisorConfig period;
-    period.controller = k == 0 ? supervisor::ControllerKind::kCbmpc
-                               : supervisor::ControllerKind::kAdmittance;
-    period.cbmpc = node.cbmpc;
-    period.admittance = node.admittance_baseline;
-    period.fusion = node.fusion;
-    period.watchdog = node.watchdog;
-    period.supervisor = node.supervisor;
-    period.timing = supervisor::TimingMode::kSimulated;  // reproducible crashes
+    ros_node::NodeConfig as_node = node;
+    as_node.controller = k == 0 ? "cbmpc" : "admittance";
+    // Simulated timing: a crash input reproduces whatever the machine's speed.
+    supervisor::SupervisorConfig period =
+        ros_node::supervisorConfigOf(as_node, supervisor::TimingMode::kSimulated);
     if (flags & 32) {
       period.latency_injection.probability = 0.5;
       period.latency_injection.seed = flags;

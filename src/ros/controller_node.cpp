@@ -43,19 +43,11 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   for (const std::string& line : loaded.effective) ROS_INFO_STREAM("  " << line);
   if (loaded.errors.empty()) {
     try {
-      supervisor::SupervisorConfig period;
-      period.controller = config_.controller == "cbmpc" ? supervisor::ControllerKind::kCbmpc
-                                                        : supervisor::ControllerKind::kAdmittance;
-      period.cbmpc = config_.cbmpc;
-      period.admittance = config_.admittance_baseline;
-      period.fusion = config_.fusion;
-      period.watchdog = config_.watchdog;
-      period.supervisor = config_.supervisor;
-      period.latency_injection = config_.solve_latency;
       // Under /use_sim_time the world waits for this node (the simulator's lockstep): the
       // machine's own speed must not decide a simulated run, so only injected latency counts.
-      period.timing = ros::Time::isSimTime() ? supervisor::TimingMode::kSimulated
-                                             : supervisor::TimingMode::kSteady;
+      const supervisor::SupervisorConfig period = supervisorConfigOf(
+          config_, ros::Time::isSimTime() ? supervisor::TimingMode::kSimulated
+                                          : supervisor::TimingMode::kSteady);
       supervisor_ = std::make_unique<supervisor::ControlPeriodSupervisor>(period);
       armed_ = true;
       if (config_.solve_latency.enabled()) {

@@ -39,5 +39,22 @@ inline void applyDerivedSettings(NodeConfig& c) {
   c.fusion.max_points = c.cbmpc.ocp.max_obstacles;
 }
 
+/// The supervisor the node runs, from its configuration (the node and the fuzz harness that
+/// mirrors it build it here, once).
+inline supervisor::SupervisorConfig supervisorConfigOf(const NodeConfig& c,
+                                                       supervisor::TimingMode timing) {
+  supervisor::SupervisorConfig period;
+  period.controller = c.controller == "cbmpc" ? supervisor::ControllerKind::kCbmpc
+                                              : supervisor::ControllerKind::kAdmittance;
+  period.cbmpc = c.cbmpc;
+  period.admittance = c.admittance_baseline;
+  period.fusion = c.fusion;
+  period.watchdog = c.watchdog;
+  period.supervisor = c.supervisor;
+  period.latency_injection = c.solve_latency;
+  period.timing = timing;
+  return period;
+}
+
 }  // namespace ros_node
 }  // namespace iwander_cbmpc
