@@ -13,29 +13,14 @@
 #include "iwander_cbmpc/sim/omni_base.h"
 #include "iwander_cbmpc/sim/simulated_user.h"
 
+#include "failing_solver.h"
+
 namespace {
 
 using namespace iwander_cbmpc;
 using namespace iwander_cbmpc::sim;
 
-// The real SLSQP solver, or a numerical failure on every call while `*fail`.
-class FailingWhileFlagged final : public OcpSolver {
- public:
-  FailingWhileFlagged(const CbmpcSettings& s, const bool* fail)
-      : real_(makeSlsqpSolver(OcpModel(s.ocp, s.footprint), s.solver, s.ocp.max_obstacles)),
-        fail_(fail) {}
-  void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
-    real_->solve(data, warm, sol);
-    if (*fail_) {
-      sol.status = SolveStatus::kNumericalFailure;
-      sol.message = "injected failure";
-    }
-  }
-
- private:
-  std::unique_ptr<OcpSolver> real_;
-  const bool* fail_;
-};
+using testing_support::FailingWhileFlagged;
 
 TEST(FaultClosedLoop, SolverFailingForOneSecondBrakesWithinLimitsThenResumes) {
   CbmpcSettings settings;

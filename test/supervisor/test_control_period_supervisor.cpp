@@ -18,6 +18,8 @@
 #include "iwander_cbmpc/sim/world.h"
 #include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 
+#include "failing_solver.h"
+
 namespace {
 
 using namespace iwander_cbmpc;
@@ -294,24 +296,7 @@ TEST(SupervisorAtWall, OneLidarBlindDegradesAndStillKeepsOffTheWall) {
   EXPECT_TRUE(anyReasonContains(after, "front-right scan blind"));
 }
 
-// The real solver, failing on every call once `*fail` is set.
-class FailingSolver final : public OcpSolver {
- public:
-  FailingSolver(const CbmpcSettings& s, const bool* fail)
-      : real_(makeSlsqpSolver(OcpModel(s.ocp, s.footprint), s.solver, s.ocp.max_obstacles)),
-        fail_(fail) {}
-  void solve(const OcpData& data, const InputSequence& warm, OcpSolution& sol) override {
-    real_->solve(data, warm, sol);
-    if (*fail_) {
-      sol.status = SolveStatus::kNumericalFailure;
-      sol.message = "injected failure";
-    }
-  }
-
- private:
-  std::unique_ptr<OcpSolver> real_;
-  const bool* fail_;
-};
+using testing_support::FailingWhileFlagged;
 
 TEST(SupervisorAtWall, SolverFailureBrakesAwareOfTheWall) {
   const SupervisorConfig config = defaultConfig();
@@ -319,7 +304,7 @@ TEST(SupervisorAtWall, SolverFailureBrakesAwareOfTheWall) {
   const WallRun run = driveAtWall(
       config,
       [&](double, PeriodInput&, perception::LaserScan&, perception::LaserScan&) { fail = true; },
-      6.0, std::make_unique<FailingSolver>(config.cbmpc, &fail));
+      6.0, std::make_unique<FailingWhileFlagged>(config.cbmpc, &fail));
   expectNoContact(run);
   expectStandsStill(run);
   const auto after = run.faulted();
