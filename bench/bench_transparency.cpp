@@ -18,7 +18,8 @@
 //   jerk      RMS jerk of the base velocity [m/s^3 or rad/s^3];
 // and, along x, the force to cruise at 0.8 m/s (0.8 D_eff, then checked by a run at that force).
 // F0: 10 N in x and y, 2.5 N m in yaw (the steady model speed F0 / D = 0.5 m/s, 0.125 rad/s:
-// within the input limits). Controllers: the CB-MPC with each effort term and the AC baseline.
+// within the input limits). Controllers: the CB-MPC with each form of its effort and jerk
+// terms (ocp.effort_term / ocp.jerk_term) and the AC baseline.
 // A benchmark, not a test: it prints and exits 0; timing plays no part (simulated time).
 #include <algorithm>
 #include <cmath>
@@ -64,7 +65,8 @@ double force(Profile p, double f0, double t) {
 struct Controller {
   const char* label;
   ControllerKind kind;
-  EffortTerm effort;
+  InputPenalty effort;
+  InputPenalty jerk;
 };
 
 struct Run {
@@ -77,6 +79,7 @@ Run simulate(const Controller& c, int axis, Profile profile, double f0) {
   SupervisorConfig config;
   config.controller = c.kind;
   config.cbmpc.ocp.effort_term = c.effort;
+  config.cbmpc.ocp.jerk_term = c.jerk;
   config.cbmpc.solver.max_solve_time_s = 2.0;  // outcomes, not this machine's timing
   config.admittance.admittance = config.cbmpc.admittance;
   config.timing = TimingMode::kSimulated;
@@ -223,15 +226,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   const Controller controllers[] = {
-      {"CB-MPC reference_deviation", ControllerKind::kCbmpc, EffortTerm::kReferenceDeviation},
-      {"CB-MPC absolute", ControllerKind::kCbmpc, EffortTerm::kAbsolute},
-      {"AC", ControllerKind::kAdmittance, EffortTerm::kAbsolute}};
+      {"CB-MPC deviation (default)", ControllerKind::kCbmpc, InputPenalty::kReferenceDeviation,
+       InputPenalty::kReferenceDeviation},
+      {"CB-MPC deviation, R only", ControllerKind::kCbmpc, InputPenalty::kReferenceDeviation,
+       InputPenalty::kAbsolute},
+      {"CB-MPC absolute", ControllerKind::kCbmpc, InputPenalty::kAbsolute,
+       InputPenalty::kAbsolute},
+      {"AC", ControllerKind::kAdmittance, InputPenalty::kAbsolute, InputPenalty::kAbsolute}};
   const char* axes[] = {"x", "y", "yaw"};
   const double f0[] = {10.0, 10.0, 2.5};
   const double d_model = AdmittanceSettings().damping.x();
   std::printf("free space, simulated time, 40 Hz base; admittance M = %.0f, D = %.0f per axis\n",
               AdmittanceSettings().mass.x(), d_model);
-  std::printf("%-27s %-4s %-5s %9s %7s %7s %7s %9s\n", "controller", "axis", "case", "D_eff",
+  std::printf("%-28s %-4s %-5s %9s %7s %7s %7s %9s\n", "controller", "axis", "case", "D_eff",
               "D_eff/D", "ratio", "lag_ms", "rms_jerk");
   for (const Controller& c : controllers) {
     double d_eff_x = 0.0;
@@ -251,7 +258,7 @@ int main(int argc, char** argv) {
         const double lag_ms = p == Profile::kSine   ? 1e3 * lagSamples(r) / kRate
                               : p == Profile::kStep ? 1e3 * riseLagSamples(r) / kRate
                                                     : NAN;
-        std::printf("%-27s %-4s %-5s %9.2f %7.3f %7.3f %7.0f %9.3f\n", c.label, axes[axis],
+        std::printf("%-28s %-4s %-5s %9.2f %7.3f %7.3f %7.0f %9.3f\n", c.label, axes[axis],
                     name(p), d_eff, d_eff / damping, g, lag_ms, rmsJerk(r));
       }
     }

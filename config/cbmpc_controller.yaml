@@ -33,7 +33,8 @@ lidar_rear_left_frame: lidar_rear_left
 #   safety_margin: 0.01           # distance kept from every point [m] (not in the paper)
 #   row_face: largest_row         # face a row imposes beyond a corner; largest_value: the paper's
 #   corner_face_margin: 0.02      # the smaller face needs floor + this [m] (not in the paper)
-#   effort_term: absolute         # R on u (Eq. 3 literally); reference_deviation: on u - u_ref
+#   effort_term: reference_deviation  # R on u - u_ref (the walker is its admittance model); absolute: on u (Eq. 3 literally)
+#   jerk_term: reference_deviation    # K on d2(u - u_ref)/dt2 (no lag behind the model); absolute: on d2u/dt2
 # solver:
 #   max_solve_time_s: 0.05        # budget per step [s]; the last feasible plan or braking beyond
 #   feasibility_tolerance: 1.0e-6 # exact re-check of every CBF row [m/s]

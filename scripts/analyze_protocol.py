@@ -8,6 +8,8 @@ timeseries/<trial_id>.csv) and writes into DIR:
   report.md                      the results beside the paper's, linking the figures below
   subject_means.csv              per-subject means per controller, task and condition
   stats.csv                      every test: task, metric, effect, n, statistic, p, status
+  effects.csv                    per task condition and metric: CB-MPC - AC with its 95 % CI,
+                                 Cohen's d_z with its CI, paired t p, within-subject SD
   fig_corridor_energy_jerk.png   E_A, E_L, J_mean boxplots AC vs CB-MPC (the paper's Fig. 3,
                                  label fig:results)
   fig_corridor_work.png          W+, W- boxplots (the paper's Fig. 4, fig:results_2, without
@@ -257,6 +259,46 @@ def wilcoxon(a, b):
         except Exception as exc:  # noqa: BLE001
             out["status"] = f"wilcoxon failed: {exc}"
     return out
+
+
+def paired_effect(wide):
+    """CB-MPC - AC on per-subject means (a DataFrame with both controller columns): mean
+    difference with its 95 % t interval, Cohen's d_z (mean / sd of the differences) with an
+    approximate 95 % interval (normal, SE = sqrt(1/n + d_z^2 / (2 n))), and the paired t test."""
+    out = {"n": 0, "diff": np.nan, "lo": np.nan, "hi": np.nan, "dz": np.nan, "dz_lo": np.nan,
+           "dz_hi": np.nan, "p": np.nan, "status": "n too small"}
+    if not all(c in wide.columns for c in CONTROLLERS):
+        out["status"] = "one level only"
+        return out
+    d = (wide["cbmpc"] - wide["admittance"]).dropna().to_numpy(dtype=float)
+    n = len(d)
+    out["n"] = n
+    if n < 2:
+        return out
+    mean = float(d.mean())
+    sd = float(d.std(ddof=1))
+    out["diff"] = mean
+    if not sd > 0.0:
+        out["status"] = "no variance"
+        out["lo"] = out["hi"] = mean
+        return out
+    half = float(stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
+    dz = mean / sd
+    se_dz = math.sqrt(1.0 / n + dz * dz / (2.0 * n))
+    out.update({"lo": mean - half, "hi": mean + half, "dz": dz, "dz_lo": dz - 1.96 * se_dz,
+                "dz_hi": dz + 1.96 * se_dz,
+                "p": float(stats.ttest_rel(wide["cbmpc"], wide["admittance"]).pvalue),
+                "status": "ok"})
+    return out
+
+
+def within_subject_sd(trials, metric):
+    """Pooled within-subject standard deviation of a metric over the repeated trials of one
+    subject, controller and condition (the corridor's 4 trials): sqrt(mean of the cells'
+    variances); nan when no cell has two trials."""
+    groups = trials.groupby(["subject", "controller", "condition"])[metric]
+    var = groups.var(ddof=1).dropna()
+    return float(math.sqrt(var.mean())) if len(var) else float("nan")
 
 
 def percent_change(cb, ac, metric):
@@ -552,6 +594,27 @@ def main(argv=None):
         by_c = {c: obstacle_means[obstacle_means.controller == c][m].mean() for c in CONTROLLERS}
         obstacle_change[m] = (by_c["cbmpc"], by_c["admittance"],
                               percent_change(by_c["cbmpc"], by_c["admittance"], m))
+    # Effect sizes per cell, never pooled across the obstacle conditions: their effects can
+    # have opposite signs.
+    effect_rows = []
+    for task, cond in [("corridor", "corridor")] + [("obstacle", c) for c in CONDITIONS]:
+        cell = means[(means.task == task) & (means.condition == cond)]
+        if not len(cell):
+            continue
+        for m in metric_cols:
+            wide = cell.pivot(index="subject", columns="controller", values=m)
+            e = paired_effect(wide)
+            ac = wide["admittance"].mean() if "admittance" in wide.columns else np.nan
+            cb = wide["cbmpc"].mean() if "cbmpc" in wide.columns else np.nan
+            raw = ok[(ok.task == task) & (ok.condition == cond)]
+            effect_rows.append({"task": task, "condition": cond, "metric": m, "n": e["n"],
+                                "AC": ac, "CB_MPC": cb, "change_pct": percent_change(cb, ac, m),
+                                "diff": e["diff"], "ci_lo": e["lo"], "ci_hi": e["hi"],
+                                "d_z": e["dz"], "d_z_lo": e["dz_lo"], "d_z_hi": e["dz_hi"],
+                                "p_paired_t": e["p"], "within_sd": within_subject_sd(raw, m),
+                                "status": e["status"]})
+    effects = pd.DataFrame(effect_rows)
+    effects.to_csv(os.path.join(directory, "effects.csv"), index=False)
     pd.DataFrame(stat_rows, columns=["task", "metric", "effect", "n", "df", "statistic", "p",
                                      "status"]).to_csv(os.path.join(directory, "stats.csv"),
                                                        index=False)
@@ -616,6 +679,10 @@ def main(argv=None):
              f"{info.get('max_solve_time_s', '?')} s, {info.get('jobs', '?')} worker threads, wall "
              f"time {float(info['wall_s']):.0f} s.\n" if "wall_s" in info else
              f"Run: {n_subjects} simulated subjects, {len(trials)} trials.\n")
+    if "effort_term" in info:
+        L.append(f"CB-MPC cost terms: `ocp.effort_term` {info['effort_term']}, `ocp.jerk_term` "
+                 f"{info.get('jerk_term', '?')} (docs/transparency.md).\n")
+    L.append("**Simulated subjects test the software, not people.** ")
     L.append("Simulated subjects are drawn from the distributions of "
              "`include/iwander_cbmpc/sim/protocol.h` (only the mass distribution is the paper's "
              "cohort statistic); the user model is `sim/simulated_user.h`. Numbers in [brackets] "
@@ -733,6 +800,32 @@ def main(argv=None):
             for c in CONTROLLERS) + ".\n")
     else:
         L.append("Not run.\n")
+
+    L.append("## Effect sizes per condition\n")
+    if len(effects):
+        L.append("CB-MPC - AC on the per-subject means, one row per task condition (the "
+                 "obstacle conditions are never pooled: their effects can have opposite "
+                 "signs). Difference with its 95 % t interval; Cohen's d_z (mean / sd of the "
+                 "paired differences) with an approximate 95 % interval; paired t test; "
+                 "within-SD = pooled within-subject SD of single trials (corridor: 4 trials per "
+                 "subject and controller; one trial per cell in the obstacle task, so none). "
+                 "With simulated subjects a tiny within-subject spread makes any difference "
+                 "'significant': read the interval and d_z, not the p-value.\n")
+        rows = []
+        for r in effects.itertuples():
+            def f(v, spec=".3g"):
+                return format(v, spec) if np.isfinite(v) else "n/a"
+            rows.append([CONDITION_LABEL.get(r.condition, r.condition), PLAIN[r.metric],
+                         str(r.n), f(r.AC, ".4g"), f(r.CB_MPC, ".4g"), fmt_pct(r.change_pct),
+                         f"{f(r.diff)} [{f(r.ci_lo)}, {f(r.ci_hi)}]",
+                         f"{f(r.d_z, '.2f')} [{f(r.d_z_lo, '.2f')}, {f(r.d_z_hi, '.2f')}]",
+                         fmt_p(r.p_paired_t) if r.status == "ok" else r.status,
+                         f(r.within_sd)])
+        L.append(md_table(["Condition", "Metric", "n", "AC", "CB-MPC", "Change",
+                           "Diff [95 % CI]", "d_z [95 % CI]", "paired t", "within-SD"],
+                          rows) + "\n")
+    else:
+        L.append("No trials.\n")
 
     L.append("## Trajectories\n")
     if "traj_corridor" in figures:

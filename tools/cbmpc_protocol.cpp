@@ -3,6 +3,7 @@
 //
 //   cbmpc_protocol --out DIR [--seed N] [--subjects N] [--jobs N] [--tasks corridor,obstacle]
 //                  [--quick] [--worlds-dir DIR] [--max-solve-time S] [--no-timeseries]
+//                  [--cost-terms reference_deviation|absolute]
 //
 //   --seed N        protocol seed (default 1): subjects, orders and every trial's noise
 //   --subjects N    number of simulated subjects (default 12; --quick: 2)
@@ -12,6 +13,9 @@
 //                   (explicit --subjects / --tasks win)
 //   --max-solve-time S   CB-MPC wall-clock budget per step (default 0.05 s, the controller's)
 //   --no-timeseries      do not write DIR/timeseries
+//   --cost-terms T       the CB-MPC's ocp.effort_term and ocp.jerk_term (default
+//                        reference_deviation, the controller's; absolute: the paper's Eq. (3)
+//                        read literally)
 //
 // Writes into DIR (created if missing):
 //   subjects.csv    the drawn parameters and the controller order of each subject
@@ -22,7 +26,7 @@
 //                   dependent, hence kept out of trials.csv)
 //   collisions.csv  every collision event: trial, time, last free pose, obstacle index
 //   timeseries/<trial_id>.csv   the 40 Hz series (solve_ms is wall-clock time)
-//   run_info.txt    seed, subjects, tasks, jobs, budget, wall time
+//   run_info.txt    seed, subjects, tasks, jobs, budget, cost terms, wall time
 // Prints one progress line per trial and, at the end, the collisions per controller and
 // condition beside the paper's Table I. Exit status: 0 on success, 1 when a trial failed or a
 // file could not be written, 2 on a usage error.
@@ -53,6 +57,7 @@ using namespace iwander_cbmpc::sim;
 constexpr const char* kUsage =
     "usage: cbmpc_protocol --out DIR [--seed N] [--subjects N] [--jobs N] "
     "[--tasks corridor,obstacle] [--quick] [--worlds-dir DIR] [--max-solve-time S] "
+    "[--cost-terms reference_deviation|absolute] "
     "[--no-timeseries]\n"
     "The paper's two experiments in simulation, without ROS: simulated subjects x 2 controllers\n"
     "x (corridor, obstacle) trials; writes subjects.csv, trials.csv, timing.csv, collisions.csv,\n"
@@ -154,6 +159,13 @@ int main(int argc, char** argv) {
         const double s = std::strtod(v, &end);
         if (end == v || *end != '\0' || !(s > 0.0)) return usage("--max-solve-time: > 0 [s]");
         settings.base.cbmpc.solver.max_solve_time_s = s;
+      } else if (arg == "--cost-terms") {
+        InputPenalty terms;
+        if (!parseInputPenalty(value(), terms)) {
+          return usage("--cost-terms: reference_deviation or absolute");
+        }
+        settings.base.cbmpc.ocp.effort_term = terms;
+        settings.base.cbmpc.ocp.jerk_term = terms;
       } else {
         return usage("unknown argument " + arg);
       }
@@ -295,6 +307,8 @@ int main(int argc, char** argv) {
     info << "seed " << settings.seed << "\nsubjects " << settings.subjects << "\ntasks "
          << task_list << "\ntrials " << plan.trials.size() << "\njobs " << jobs
          << "\nmax_solve_time_s " << settings.base.cbmpc.solver.max_solve_time_s
+         << "\neffort_term " << toString(settings.base.cbmpc.ocp.effort_term)
+         << "\njerk_term " << toString(settings.base.cbmpc.ocp.jerk_term)
          << "\ncorridor_timeout_s " << settings.corridor_timeout_s << "\nobstacle_timeout_s "
          << settings.obstacle_timeout_s << "\nwall_s " << wall << "\nbudget_steps "
          << budget_steps << "\nbudget_trials " << budget_trials << "\nfailed " << failed

@@ -25,14 +25,16 @@ void rk4Step(const AdmittanceSettings& adm, const Wrench& f, double h, State& p,
 
 void admittanceReference(const AdmittanceSettings& admittance, const Wrench& wrench,
                          const Input& initial_velocity, double step_s, int steps,
-                         StateTrajectory& reference) {
+                         StateTrajectory& reference, InputSequence* velocities) {
   reference.resize(static_cast<std::size_t>(steps) + 1);
+  if (velocities) velocities->resize(static_cast<std::size_t>(steps));
   State p = State::Zero();
   Input v = initial_velocity;
   reference[0] = p;
   for (int k = 0; k < steps; ++k) {
     rk4Step(admittance, wrench, step_s, p, v);
     reference[static_cast<std::size_t>(k) + 1] = p;
+    if (velocities) (*velocities)[static_cast<std::size_t>(k)] = v;
   }
 }
 

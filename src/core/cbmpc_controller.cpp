@@ -60,6 +60,7 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   const std::size_t max_points = static_cast<std::size_t>(settings_.ocp.max_obstacles);
   data_.reference.reserve(n + 1);
   data_.reference_inputs.reserve(n);
+  reference_velocities_.reserve(n);
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
   warm_.assign(n, Input::Zero());
@@ -149,14 +150,17 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     brakeOnInvalidInput(previous_input_, previous_input2_);
   } else {
     admittanceReference(settings_.admittance, input.wrench, input.velocity, settings_.ocp.step_s,
-                        n, data_.reference);
+                        n, data_.reference, &reference_velocities_);
     data_.previous_input = previous_input_;
     data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
     data_.row_face = settings_.ocp.row_face;
     data_.effort_term = settings_.ocp.effort_term;
-    if (data_.effort_term == EffortTerm::kReferenceDeviation) {
-      referenceInputs(data_.reference, settings_.ocp.step_s, data_.reference_inputs);
+    data_.jerk_term = settings_.ocp.jerk_term;
+    if (data_.effort_term == InputPenalty::kReferenceDeviation ||
+        data_.jerk_term == InputPenalty::kReferenceDeviation) {
+      referenceInputs(reference_velocities_, settings_.ocp.step_s, data_.reference_inputs,
+                      data_.reference);
     } else {
       data_.reference_inputs.clear();
     }

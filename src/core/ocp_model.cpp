@@ -1,6 +1,5 @@
 #include "iwander_cbmpc/core/ocp_model.h"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -31,14 +30,18 @@ void chainStateGradient(const Rollout& r, int k, double step_s, const Eigen::Vec
 
 }  // namespace
 
-void referenceInputs(const StateTrajectory& reference, double step_s, InputSequence& inputs) {
-  const std::size_t n = reference.empty() ? 0 : reference.size() - 1;
+void referenceInputs(const InputSequence& velocities, double step_s, InputSequence& inputs,
+                     StateTrajectory& poses) {
+  const std::size_t n = velocities.size();
   inputs.resize(n);
+  poses.resize(n + 1);
+  poses[0].setZero();
   for (std::size_t k = 0; k < n; ++k) {
-    const State d = (reference[k + 1] - reference[k]) / step_s;
-    const double c = std::cos(reference[k].z());
-    const double s = std::sin(reference[k].z());
-    inputs[k] = Input(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+    const Input& v = velocities[k];
+    const double c = std::cos(poses[k].z());
+    const double s = std::sin(poses[k].z());
+    inputs[k] = Input(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
+    poses[k + 1] = poses[k] + step_s * v;
   }
 }
 
@@ -101,14 +104,26 @@ double OcpModel::cost(const OcpData& data, const InputSequence& u, const std::ve
     }
   }
 
-  const bool deviation = data.effort_term == EffortTerm::kReferenceDeviation &&
-                         static_cast<int>(data.reference_inputs.size()) == n;
+  const bool have_reference = static_cast<int>(data.reference_inputs.size()) == n;
+  const bool effort_deviation =
+      have_reference && data.effort_term == InputPenalty::kReferenceDeviation;
+  const bool jerk_deviation = have_reference && data.jerk_term == InputPenalty::kReferenceDeviation;
   for (int k = 0; k < n; ++k) {
-    const Input effort = deviation ? Input(u[k] - data.reference_inputs[k]) : u[k];
+    const Input effort = effort_deviation ? Input(u[k] - data.reference_inputs[k]) : u[k];
     j += (rw.array() * effort.array().square()).sum();
-    const Input& u1 = k >= 1 ? u[k - 1] : data.previous_input;
-    const Input& u2 = k >= 2 ? u[k - 2] : (k == 1 ? data.previous_input : data.previous_input2);
-    const Eigen::Vector3d jerk = (u[k] - 2.0 * u1 + u2) * inv_t2;
+    // d_k = u_k - f u_ref_k, d = 0 before k = 0 (ocp_model.h); the jerk of d is linear in u
+    // with unit coefficients, so its gradient is the one of the plain jerk.
+    const auto offset = [&](int m) -> Input {
+      if (!jerk_deviation) return Input::Zero();
+      if (m >= 0) return data.reference_inputs[m];
+      return m == -1 ? data.previous_input : data.previous_input2;
+    };
+    const Input d0 = u[k] - offset(k);
+    const Input d1 = (k >= 1 ? u[k - 1] : data.previous_input) - offset(k - 1);
+    const Input d2 =
+        (k >= 2 ? u[k - 2] : (k == 1 ? data.previous_input : data.previous_input2)) -
+        offset(k - 2);
+    const Eigen::Vector3d jerk = (d0 - 2.0 * d1 + d2) * inv_t2;
     j += (kw.array() * jerk.array().square()).sum();
     if (grad_u) {
       (*grad_u)[k] += 2.0 * rw.cwiseProduct(effort);

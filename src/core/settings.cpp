@@ -63,16 +63,16 @@ bool parseRowFace(const std::string& text, RowFace& rule) {
   return false;
 }
 
-const char* toString(EffortTerm term) {
+const char* toString(InputPenalty term) {
   switch (term) {
-    case EffortTerm::kAbsolute: return "absolute";
-    case EffortTerm::kReferenceDeviation: return "reference_deviation";
+    case InputPenalty::kAbsolute: return "absolute";
+    case InputPenalty::kReferenceDeviation: return "reference_deviation";
   }
   return "unknown";
 }
 
-bool parseEffortTerm(const std::string& text, EffortTerm& term) {
-  for (EffortTerm t : {EffortTerm::kAbsolute, EffortTerm::kReferenceDeviation}) {
+bool parseInputPenalty(const std::string& text, InputPenalty& term) {
+  for (InputPenalty t : {InputPenalty::kAbsolute, InputPenalty::kReferenceDeviation}) {
     if (text == toString(t)) {
       term = t;
       return true;
@@ -104,10 +104,12 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
           "must be 0 (largest_value) or 1 (largest_row)");
   }
   c.nonNegative("ocp.corner_face_margin", ocp.corner_face_margin, "[m]");
-  if (ocp.effort_term != EffortTerm::kAbsolute &&
-      ocp.effort_term != EffortTerm::kReferenceDeviation) {
-    c.add("ocp.effort_term", static_cast<int>(ocp.effort_term),
-          "must be 0 (absolute) or 1 (reference_deviation)");
+  for (const auto& [key, term] : {std::pair<const char*, InputPenalty>{"ocp.effort_term",
+                                                                       ocp.effort_term},
+                                   {"ocp.jerk_term", ocp.jerk_term}}) {
+    if (term != InputPenalty::kAbsolute && term != InputPenalty::kReferenceDeviation) {
+      c.add(key, static_cast<int>(term), "must be 0 (absolute) or 1 (reference_deviation)");
+    }
   }
   c.positive("solver.inner_constraint_tolerance", solver.inner_constraint_tolerance, "[m/s]");
   c.positive("solver.feasibility_tolerance", solver.feasibility_tolerance, "[m/s]");

@@ -54,6 +54,22 @@ Entry doubleEntry(const std::string& key, Get get) {
 }
 
 template <typename Get>
+Entry inputPenaltyEntry(const std::string& key, Get get) {
+  return {key,
+          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+            if (v.getType() != XmlRpcValue::TypeString ||
+                !parseInputPenalty(static_cast<std::string>(XmlRpcValue(v)), get(c))) {
+              why = "expected \"reference_deviation\" or \"absolute\"";
+              return false;
+            }
+            return true;
+          },
+          [get](const NodeConfig& c) {
+            return std::string(toString(get(const_cast<NodeConfig&>(c))));
+          }};
+}
+
+template <typename Get>
 Entry intEntry(const std::string& key, Get get) {
   return {key,
           [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
@@ -155,16 +171,10 @@ std::vector<Entry> table() {
        [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.row_face)); }},
       doubleEntry("ocp/corner_face_margin",
                   [](NodeConfig& c) -> double& { return c.cbmpc.ocp.corner_face_margin; }),
-      {"ocp/effort_term",
-       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-         if (v.getType() != XmlRpcValue::TypeString ||
-             !parseEffortTerm(static_cast<std::string>(XmlRpcValue(v)), c.cbmpc.ocp.effort_term)) {
-           why = "expected \"reference_deviation\" or \"absolute\"";
-           return false;
-         }
-         return true;
-       },
-       [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.effort_term)); }},
+      inputPenaltyEntry("ocp/effort_term",
+                        [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.effort_term; }),
+      inputPenaltyEntry("ocp/jerk_term",
+                        [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.jerk_term; }),
       doubleEntry("solver/max_solve_time_s",
                   [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
       doubleEntry("solver/feasibility_tolerance",

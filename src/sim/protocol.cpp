@@ -45,6 +45,7 @@ std::uint64_t hashText(const std::string& text) {
 constexpr std::uint64_t kSubjectTag = 0x5355424a45435453ULL;  // "SUBJECTS"
 constexpr std::uint64_t kOrderTag = 0x4f52444552494e47ULL;    // "ORDERING"
 constexpr std::uint64_t kTrialTag = 0x545249414c534545ULL;    // "TRIALSEE"
+constexpr std::uint64_t kVariationTag = 0x5641524941544e53ULL;  // "VARIATNS"
 
 // ---- draws with fixed algorithms on top of std::mt19937_64 (itself fully specified) ----------
 class Draw {
@@ -152,7 +153,40 @@ std::vector<SettingsViolation> SubjectDistribution::validate() const {
   checkDistribution(out, "heading_gain", heading_gain, 0.0, true);
   checkDistribution(out, "reaction_delay_s", reaction_delay_s, 0.0, true);
   checkDistribution(out, "force_noise_std", force_noise_std, 0.0, true);
+  checkDistribution(out, "gait_force_amplitude", gait_force_amplitude, 0.0, true);
+  checkDistribution(out, "gait_frequency_hz", gait_frequency_hz, 0.0, false);
+  // A factor 1 + cv z with |z| <= 2 stays positive for cv < 0.5.
+  for (const auto& [field, cv] : {std::pair<const char*, double>{"preferred_speed_cv",
+                                                                 preferred_speed_cv},
+                                  {"gain_cv", gain_cv},
+                                  {"reaction_delay_cv", reaction_delay_cv}}) {
+    if (!(cv >= 0.0 && cv < 0.5)) {
+      std::ostringstream os;
+      os << "is " << cv << ", must be in [0, 0.5)";
+      out.push_back({std::string("subjects.") + field, os.str()});
+    }
+  }
   return out;
+}
+
+SimulatedUserSettings trialUser(const SubjectDistribution& distribution,
+                                const SimulatedUserSettings& subject, std::uint32_t trial_seed) {
+  Draw draw(combine(kVariationTag, trial_seed));
+  const auto factor = [&draw](double cv) {
+    return draw.truncated({1.0, cv, 1.0 - 2.0 * cv, 1.0 + 2.0 * cv});
+  };
+  SimulatedUserSettings user = subject;
+  // Fixed draw order: changing it changes every trial.
+  user.preferred_speed *= factor(distribution.preferred_speed_cv);
+  const double gain = factor(distribution.gain_cv);
+  user.velocity_gain *= gain;
+  user.heading_gain *= gain;
+  user.reaction_delay_s *= factor(distribution.reaction_delay_cv);
+  user.gait_force_amplitude = draw.truncated(distribution.gait_force_amplitude);
+  user.gait_frequency_hz = draw.truncated(distribution.gait_frequency_hz);
+  user.gait_phase_rad = 2.0 * kPi * draw.uniform();
+  user.seed = trial_seed;
+  return user;
 }
 
 std::vector<Subject> drawSubjects(const SubjectDistribution& distribution, int count,
@@ -302,7 +336,7 @@ ProtocolPlan makePlan(const ProtocolSettings& settings) {
           t.settings.controller = controller;
           t.settings.behaviour = task == ProtocolTask::kCorridor ? UserBehaviour::kSighted
                                                                  : UserBehaviour::kBlindfolded;
-          t.settings.user = subject.user;
+          t.settings.user = trialUser(settings.distribution, subject.user, t.seed);
           t.settings.seed = t.seed;
           t.settings.timeout_s = task == ProtocolTask::kCorridor ? settings.corridor_timeout_s
                                                                  : settings.obstacle_timeout_s;

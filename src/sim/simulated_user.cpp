@@ -69,6 +69,14 @@ std::vector<SettingsViolation> SimulatedUserSettings::validate() const {
   positive("probe_duration_s", probe_duration_s, "[s]");
   check(out, "probe_forward_ratio", probe_forward_ratio,
         probe_forward_ratio >= 0.0 && probe_forward_ratio <= 1.0, "must be in [0, 1]");
+  nonNegative("probe_progress_m", probe_progress_m, "[m]");
+  nonNegative("backup_speed", backup_speed, "[m/s]");
+  positive("backup_duration_s", backup_duration_s, "[s]");
+  check(out, "backup_turn_rad", backup_turn_rad, std::abs(backup_turn_rad) <= kPi,
+        "must be finite and in [-pi, pi] [rad]");
+  nonNegative("gait_force_amplitude", gait_force_amplitude, "[N]");
+  positive("gait_frequency_hz", gait_frequency_hz, "[Hz]");
+  check(out, "gait_phase_rad", gait_phase_rad, true, "must be finite [rad]");
   return out;
 }
 
@@ -112,7 +120,11 @@ void SimulatedUser::reset() {
   torque_ = 0.0;
   blocked_s_ = 0.0;
   probe_start_s_ = 0.0;
+  probe_start_distance_ = 0.0;
   probe_count_ = 0;
+  failed_probes_in_row_ = 0;
+  backup_start_s_ = 0.0;
+  backup_count_ = 0;
   last_heading_ = 0.0;
 }
 
@@ -165,11 +177,36 @@ void SimulatedUser::wish(double time_s, const WorldPose& pose, Eigen::Vector2d& 
     return;
   }
 
+  if (mode_ == Mode::kBackingUp) {
+    if (time_s - backup_start_s_ >= settings_.backup_duration_s) {
+      mode_ = Mode::kWalking;
+      blocked_s_ = 0.0;
+    } else {
+      // Back out of the pocket, turned away from the way that was blocked: the next push
+      // toward B then starts from another heading and place.
+      const double side = (backup_count_ % 2 == 1) ? 1.0 : -1.0;
+      heading = wrapAngle(heading + side * settings_.backup_turn_rad);
+      velocity = -settings_.backup_speed * direction;
+      return;
+    }
+  }
   if (mode_ == Mode::kProbing) {
     const double since = time_s - probe_start_s_;
     if (since >= settings_.probe_duration_s) {
-      mode_ = Mode::kWalking;
+      const bool failed = probe_start_distance_ - distance < settings_.probe_progress_m;
+      failed_probes_in_row_ = failed ? failed_probes_in_row_ + 1 : 0;
       blocked_s_ = 0.0;
+      if (failed_probes_in_row_ >= 2) {
+        failed_probes_in_row_ = 0;
+        mode_ = Mode::kBackingUp;
+        backup_start_s_ = time_s;
+        ++backup_count_;
+        const double side = (backup_count_ % 2 == 1) ? 1.0 : -1.0;
+        heading = wrapAngle(heading + side * settings_.backup_turn_rad);
+        velocity = -settings_.backup_speed * direction;
+        return;
+      }
+      mode_ = Mode::kWalking;
     } else {
       // A person who meets an unseen obstacle sidesteps one way and keeps going that way for a
       // while; alternating within one episode would cancel out and never get around it. The
@@ -203,6 +240,7 @@ Wrench SimulatedUser::wrench(double time_s, const Eigen::Vector3d& walker_pose_w
     if (blocked_s_ >= settings_.blocked_time_s) {
       mode_ = Mode::kProbing;
       probe_start_s_ = time_s;
+      probe_start_distance_ = (waypoints_.back() - walker_pose_world.head<2>()).norm();
       ++probe_count_;
       blocked_s_ = 0.0;
     }
@@ -238,6 +276,12 @@ Wrench SimulatedUser::wrench(double time_s, const Eigen::Vector3d& walker_pose_w
 
   Eigen::Vector2d force = force_;
   double torque = torque_;
+  if (settings_.gait_force_amplitude > 0.0) {
+    const double phase = 2.0 * kPi * settings_.gait_frequency_hz * time_s + settings_.gait_phase_rad;
+    const Eigen::Vector2d ripple_body(settings_.gait_force_amplitude * std::sin(phase),
+                                      settings_.gait_force_amplitude * std::sin(0.5 * phase));
+    force += rotate(theta, ripple_body);
+  }
   if (settings_.force_noise_std > 0.0) {
     force.x() += settings_.force_noise_std * normal_(rng_);
     force.y() += settings_.force_noise_std * normal_(rng_);

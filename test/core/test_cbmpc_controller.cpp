@@ -86,9 +86,12 @@ TEST(CbmpcController, FollowsFreePushAndReportsTheStep) {
   ASSERT_EQ(r.plan.size(), 20u);
   ASSERT_EQ(r.predicted.size(), 21u);
   ASSERT_EQ(r.reference.size(), 21u);
-  StateTrajectory expected;
-  admittanceReference(settings.admittance, Wrench(20.0, 0.0, 0.0), Input::Zero(), 0.1, 20,
-                      expected);
+  // The reference of the deviation terms: the Euler rollout of the model's velocities.
+  StateTrajectory rk4, expected;
+  InputSequence velocities, inputs;
+  admittanceReference(settings.admittance, Wrench(20.0, 0.0, 0.0), Input::Zero(), 0.1, 20, rk4,
+                      &velocities);
+  referenceInputs(velocities, 0.1, inputs, expected);
   for (int k = 0; k <= 20; ++k) EXPECT_NEAR((r.reference[k] - expected[k]).norm(), 0.0, 1e-12);
   EXPECT_TRUE(std::isinf(r.min_clearance));  // no points
   EXPECT_EQ(r.max_slack, 0.0);
@@ -411,7 +414,7 @@ TEST(CbmpcController, SlidesAlongAWallThatOnlyItsCornerFaces) {
   const StepResult& held = frozen.step(in);
   EXPECT_NE(held.outcome, StepOutcome::kFallback);
   EXPECT_LT(held.command.x(), 0.1);
-  EXPECT_GT(held.command.z(), 0.02);  // turning into the wall
+  EXPECT_GT(held.command.z(), 0.005);  // turning into the wall
 
   CbmpcController c{relaxedSettings()};
   const double free_speed = CbmpcController{relaxedSettings()}.step(forwardPush(30.0)).command.x();
@@ -480,10 +483,10 @@ TEST(CbmpcController, ClosedLoopAlongAWallKeepsTheMarginAndMoves) {
     const WallRun run = pushAlongTheWall(s, 0.04, Wrench(30.0, 0.0, 0.0));
     EXPECT_GE(run.min_clearance, s.ocp.safety_margin - 1e-3);
     if (rule == RowFace::kLargestRow) {
-      EXPECT_GT(run.end.x(), 1.0);  // at the free push's pace (1.3 m)
+      EXPECT_GT(run.end.x(), 2.0);  // at the free push's pace (2.6 m)
       EXPECT_LT(std::abs(run.end.z()), 0.01);
     } else {
-      EXPECT_LT(run.end.x(), 0.5);  // creeps, turning into the wall
+      EXPECT_LT(run.end.x(), 1.0);  // creeps (0.8 m), turning into the wall
       EXPECT_GT(run.end.z(), 0.1);
     }
   }
@@ -498,8 +501,8 @@ TEST(CbmpcController, TheCornerMarginGivesThePaperFaceBackCloseToAWall) {
   const WallRun with_margin = pushAlongTheWall(s, 0.02, Wrench(30.0, 0.0, 0.0));
   s.ocp.corner_face_margin = 0.0;
   const WallRun without = pushAlongTheWall(s, 0.02, Wrench(30.0, 0.0, 0.0));
-  EXPECT_LT(with_margin.end.x(), 0.5);
-  EXPECT_GT(without.end.x(), 1.0);
+  EXPECT_LT(with_margin.end.x(), 0.5 * without.end.x());  // 1.1 m against 2.6 m
+  EXPECT_GT(without.end.x(), 2.0);
   EXPECT_GE(with_margin.min_clearance, s.ocp.safety_margin - 1e-3);
   EXPECT_GE(without.min_clearance, s.ocp.safety_margin - 1e-3);
 }

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "finite_difference.h"
+#include "iwander_cbmpc/core/admittance_reference.h"
 #include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/core/kinematics.h"
 #include "iwander_cbmpc/core/ocp_model.h"
@@ -83,17 +85,23 @@ static double naiveCost(const OcpSettings& ocp, const OcpData& data, const Input
                          pth[k] - data.reference[k][2]};
     for (int d = 0; d < 3; ++d) tracking += ocp.weight_tracking[d] * e[d] * e[d];
   }
-  // u at index i >= -2: the plan for i >= 0, the applied history for i = -1, -2.
+  // u at index i >= -2: the plan for i >= 0, the applied history for i = -1, -2; minus, for
+  // the jerk's deviation form, the reference's input (its start velocity before k = 0).
+  const bool jerk_deviation =
+      data.jerk_term == iwander_cbmpc::InputPenalty::kReferenceDeviation &&
+      static_cast<int>(data.reference_inputs.size()) == n;
   const auto at = [&](int i, int d) {
-    if (i >= 0) return u[i][d];
-    return i == -1 ? data.previous_input[d] : data.previous_input2[d];
+    const double applied =
+        i >= 0 ? u[i][d] : (i == -1 ? data.previous_input[d] : data.previous_input2[d]);
+    if (!jerk_deviation) return applied;
+    return i >= 0 ? applied - data.reference_inputs[i][d] : 0.0;  // no deviation in the past
   };
   double effort = 0.0;
   double jerk = 0.0;
   for (int k = 0; k < n; ++k) {
     for (int d = 0; d < 3; ++d) {
       // The deviation form subtracts the reference's own input (ocp_model.h).
-      const bool deviation = data.effort_term == iwander_cbmpc::EffortTerm::kReferenceDeviation &&
+      const bool deviation = data.effort_term == iwander_cbmpc::InputPenalty::kReferenceDeviation &&
                              static_cast<int>(data.reference_inputs.size()) == n;
       const double e = u[k][d] - (deviation ? data.reference_inputs[k][d] : 0.0);
       effort += ocp.weight_effort[d] * e * e;
@@ -173,74 +181,172 @@ TEST(OcpModel, CostMatchesANaiveEvaluationAtRandomInputs) {
   }
 }
 
-static OcpData withReferenceDeviation(OcpData data, std::mt19937& /*rng*/, double step_s) {
-  data.effort_term = iwander_cbmpc::EffortTerm::kReferenceDeviation;
-  iwander_cbmpc::referenceInputs(data.reference, step_s, data.reference_inputs);
+using iwander_cbmpc::InputPenalty;
+
+// The data with the reference's inputs, its random start velocity and the chosen terms.
+static OcpData withReferenceTerms(OcpData data, std::mt19937& rng, double step_s,
+                                  InputPenalty effort, InputPenalty jerk) {
+  std::uniform_real_distribution<double> uni(-0.5, 0.5);
+  data.effort_term = effort;
+  data.jerk_term = jerk;
+  InputSequence velocities;
+  for (std::size_t k = 1; k < data.reference.size(); ++k) {
+    velocities.push_back(Input(uni(rng), uni(rng), uni(rng)));
+  }
+  iwander_cbmpc::referenceInputs(velocities, step_s, data.reference_inputs, data.reference);
   return data;
 }
 
-TEST(OcpModel, ReferenceInputsRollOutOntoTheReference) {
-  // By hand: N = 2, T = 0.1, reference (0,0,0) -> (0.1, 0, pi/2) -> (0.1, 0.1, pi/2): first a
-  // step of 1 m/s ahead while turning at 5 pi rad/s, then 1 m/s along body x from heading pi/2
-  // (start-frame +y).
-  const double t = 0.1;
-  const iwander_cbmpc::StateTrajectory ref{State::Zero(), State(0.1, 0.0, M_PI / 2),
-                                           State(0.1, 0.1, M_PI / 2)};
+// Every combination with at least one deviation term.
+static const std::pair<InputPenalty, InputPenalty> kDeviationTerms[] = {
+    {InputPenalty::kReferenceDeviation, InputPenalty::kAbsolute},
+    {InputPenalty::kAbsolute, InputPenalty::kReferenceDeviation},
+    {InputPenalty::kReferenceDeviation, InputPenalty::kReferenceDeviation}};
+
+TEST(OcpModel, ReferenceInputsAreTheModelVelocitiesInTheBodyFrame) {
+  // By hand: N = 2, T = 0.1, the model's velocities at the ends of the steps (start frame)
+  // (1, 0, 5 pi) and (0, 1, 0): poses (0,0,0) -> (0.1, 0, pi/2) -> (0.1, 0.1, pi/2); u_ref_0 is
+  // the first velocity seen from heading 0, u_ref_1 the second from heading pi/2 (body +x).
+  const InputSequence velocities{Input(1.0, 0.0, 5.0 * M_PI), Input(0.0, 1.0, 0.0)};
   InputSequence u;
-  iwander_cbmpc::referenceInputs(ref, t, u);
+  iwander_cbmpc::StateTrajectory poses;
+  iwander_cbmpc::referenceInputs(velocities, 0.1, u, poses);
   ASSERT_EQ(u.size(), 2u);
+  ASSERT_EQ(poses.size(), 3u);
   EXPECT_VEC_NEAR(u[0], Input(1.0, 0.0, 5.0 * M_PI), 1e-12);
   EXPECT_VEC_NEAR(u[1], Input(1.0, 0.0, 0.0), 1e-12);
-  // And generally: the Euler rollout of the reference inputs is the reference.
+  EXPECT_VEC_NEAR(poses[0], State::Zero(), 0.0);
+  EXPECT_VEC_NEAR(poses[1], State(0.1, 0.0, M_PI / 2), 1e-12);
+  EXPECT_VEC_NEAR(poses[2], State(0.1, 0.1, M_PI / 2), 1e-12);
+}
+
+TEST(OcpModel, ReferenceInputsRollOutOntoTheirPoses) {
+  // Any velocities: the OCP's own rollout of u_ref is the reference's poses, so u = u_ref
+  // leaves no tracking error.
   const OcpModel model = defaultModel();
   std::mt19937 rng(41u);
-  const OcpData data = randomData(rng, model.horizon());
-  iwander_cbmpc::referenceInputs(data.reference, model.step(), u);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  InputSequence velocities;
+  for (int k = 0; k < model.horizon(); ++k) velocities.push_back(Input(uni(rng), uni(rng), uni(rng)));
+  InputSequence u;
+  iwander_cbmpc::StateTrajectory poses;
+  iwander_cbmpc::referenceInputs(velocities, model.step(), u, poses);
   const Rollout r = rolloutOf(model, u);
   for (int k = 0; k <= model.horizon(); ++k) {
-    EXPECT_VEC_NEAR(r.states[k], data.reference[k], 1e-12) << "k " << k;
+    EXPECT_VEC_NEAR(r.states[k], poses[k], 1e-12) << "k " << k;
   }
 }
 
-TEST(OcpModel, ReferenceDeviationCostMatchesANaiveEvaluation) {
+TEST(OcpModel, ReferencePosesOfASteadyModelAreItsRk4Poses) {
+  // At the model's steady velocity F / D the rectangle rule is exact: the poses are RK4's.
+  iwander_cbmpc::AdmittanceSettings adm;
+  const OcpModel model = defaultModel();
+  const iwander_cbmpc::Wrench w(10.0, -4.0, 3.0);
+  iwander_cbmpc::StateTrajectory rk4;
+  InputSequence velocities;
+  iwander_cbmpc::admittanceReference(adm, w, w.cwiseQuotient(adm.damping), model.step(),
+                                     model.horizon(), rk4, &velocities);
+  InputSequence u;
+  iwander_cbmpc::StateTrajectory poses;
+  iwander_cbmpc::referenceInputs(velocities, model.step(), u, poses);
+  for (int k = 0; k <= model.horizon(); ++k) {
+    EXPECT_VEC_NEAR(poses[k], rk4[k], 1e-12) << "k " << k;
+  }
+}
+
+TEST(OcpModel, ReferenceDeviationCostMatchesTheNaiveEvaluation) {
   const OcpModel model = defaultModel();
   std::mt19937 rng(43u);
-  for (int trial = 0; trial < 8; ++trial) {
-    const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
-    const InputSequence u = randomInputs(rng, model.horizon());
-    const double expected = naiveCost(model.settings(), data, u, {});
-    EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr), expected,
-                1e-12 * expected)
-        << "trial " << trial;
+  for (const auto& [effort, jerk] : kDeviationTerms) {
+    for (int trial = 0; trial < 4; ++trial) {
+      const OcpData data =
+          withReferenceTerms(randomData(rng, model.horizon()), rng, model.step(), effort, jerk);
+      const InputSequence u = randomInputs(rng, model.horizon());
+      const double expected = naiveCost(model.settings(), data, u, {});
+      EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr), expected,
+                  1e-12 * expected)
+          << toString(effort) << "/" << toString(jerk) << " trial " << trial;
+    }
   }
 }
 
-TEST(OcpModel, ReferenceDeviationCostVanishesAlongTheReferenceWithoutJerkWeight) {
-  // u = u_ref: no tracking error and no effort deviation, so only the jerk term could be left.
+TEST(OcpModel, EffortDeviationVanishesAlongTheReference) {
+  // u = u_ref with the plain jerk term: the effort term is zero, the plain jerk is not.
   const OcpModel model = defaultModel();
   std::mt19937 rng(47u);
-  const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
+  const OcpData data =
+      withReferenceTerms(randomData(rng, model.horizon()), rng, model.step(),
+                         InputPenalty::kReferenceDeviation, InputPenalty::kAbsolute);
   const InputSequence& u = data.reference_inputs;
-  OcpSettings no_jerk = model.settings();
-  no_jerk.weight_jerk.setZero();
-  const OcpModel without_jerk(no_jerk, FootprintSettings());
-  EXPECT_NEAR(without_jerk.cost(data, u, {}, rolloutOf(without_jerk, u), nullptr, nullptr), 0.0,
-              1e-18);
+  OcpSettings effort_only = model.settings();
+  effort_only.weight_jerk.setZero();
+  effort_only.weight_tracking.setConstant(1e-300);
+  const OcpModel only_effort(effort_only, FootprintSettings());
+  EXPECT_NEAR(only_effort.cost(data, u, {}, rolloutOf(only_effort, u), nullptr, nullptr), 0.0,
+              1e-12);
+  OcpSettings jerk_only = effort_only;
+  jerk_only.weight_jerk = model.settings().weight_jerk;
+  const OcpModel with_jerk(jerk_only, FootprintSettings());
+  EXPECT_GT(with_jerk.cost(data, u, {}, rolloutOf(with_jerk, u), nullptr, nullptr), 1e-3);
+}
+
+TEST(OcpModel, BothDeviationTermsVanishAlongTheReference) {
+  // u = u_ref costs nothing at all, whatever the reference and the applied history do: the
+  // past counts as no deviation.
+  const OcpModel model = defaultModel();
+  std::mt19937 rng(59u);
+  OcpData data = withReferenceTerms(randomData(rng, model.horizon()), rng, model.step(),
+                                    InputPenalty::kReferenceDeviation,
+                                    InputPenalty::kReferenceDeviation);
+  const InputSequence& u = data.reference_inputs;
+  EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr), 0.0, 1e-18);
+  data.previous_input += Input(0.3, -0.2, 0.5);
+  EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr), 0.0, 1e-18);
+}
+
+TEST(OcpModel, JerkDeviationOfATwoStepCaseByHand) {
+  // N = 2, T = 0.1, x only. u_ref = (0.1, 0.2) (the model's velocities at the steps' ends);
+  // history u_{-1} = u_{-2} = 0.3 (no deviation in the past); plan u = (0.1, 0.1).
+  // d = u - u_ref: d_{-2} = d_{-1} = 0, d_0 = 0, d_1 = -0.1.
+  // jerk_0 = (0 - 0 + 0) / 0.01 = 0; jerk_1 = (-0.1 - 0 + 0) / 0.01 = -10 -> 0.1 * 100 = 10.
+  // Tracking against the reference (0) -> (0.01) -> (0.03): x_1 = 0.01, x_2 = 0.02, so
+  // 15 * 1e-4 = 1.5e-3. Effort (absolute): 25 * (0.01 + 0.01) = 0.5.
+  const OcpModel model = shortModel(2);
+  OcpData data;
+  data.reference = {State::Zero(), State(0.01, 0.0, 0.0), State(0.03, 0.0, 0.0)};
+  data.previous_input = data.previous_input2 = Input(0.3, 0.0, 0.0);
+  data.jerk_term = InputPenalty::kReferenceDeviation;
+  iwander_cbmpc::StateTrajectory poses;
+  iwander_cbmpc::referenceInputs({Input(0.1, 0.0, 0.0), Input(0.2, 0.0, 0.0)}, 0.1,
+                                 data.reference_inputs, poses);
+  for (int k = 0; k <= 2; ++k) EXPECT_VEC_NEAR(poses[k], data.reference[k], 1e-15);
+  const InputSequence u(2, Input(0.1, 0.0, 0.0));
+  EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr),
+              1.5e-3 + 0.5 + 10.0, 1e-9);
+  // The plain jerk of the same plan: (0.1 - 0.6 + 0.3) / 0.01 = -20 and (0.1 - 0.2 + 0.3) /
+  // 0.01 = 20, so 0.1 * 800 = 80.
+  data.jerk_term = InputPenalty::kAbsolute;
+  EXPECT_NEAR(model.cost(data, u, {}, rolloutOf(model, u), nullptr, nullptr),
+              1.5e-3 + 0.5 + 80.0, 1e-9);
 }
 
 TEST(OcpModel, ReferenceDeviationCostGradientMatchesFiniteDifferences) {
   const OcpModel model = defaultModel();
   std::mt19937 rng(53u);
-  for (int trial = 0; trial < 5; ++trial) {
-    const OcpData data = withReferenceDeviation(randomData(rng, model.horizon()), rng, model.step());
-    const InputSequence u = randomInputs(rng, model.horizon());
-    InputSequence grad_u;
-    model.cost(data, u, {}, rolloutOf(model, u), &grad_u, nullptr);
-    const auto j_of_u = [&](const InputSequence& v) {
-      return model.cost(data, v, {}, rolloutOf(model, v), nullptr, nullptr);
-    };
-    const Eigen::VectorXd fd_u = flatten(centralDifferenceGradient(j_of_u, u));
-    EXPECT_VEC_NEAR(flatten(grad_u), fd_u, gradientTolerance(fd_u, 1e-6)) << "trial " << trial;
+  for (const auto& [effort, jerk] : kDeviationTerms) {
+    for (int trial = 0; trial < 3; ++trial) {
+      const OcpData data =
+          withReferenceTerms(randomData(rng, model.horizon()), rng, model.step(), effort, jerk);
+      const InputSequence u = randomInputs(rng, model.horizon());
+      InputSequence grad_u;
+      model.cost(data, u, {}, rolloutOf(model, u), &grad_u, nullptr);
+      const auto j_of_u = [&](const InputSequence& v) {
+        return model.cost(data, v, {}, rolloutOf(model, v), nullptr, nullptr);
+      };
+      const Eigen::VectorXd fd_u = flatten(centralDifferenceGradient(j_of_u, u));
+      EXPECT_VEC_NEAR(flatten(grad_u), fd_u, gradientTolerance(fd_u, 1e-6))
+          << toString(effort) << "/" << toString(jerk) << " trial " << trial;
+    }
   }
 }
 

@@ -1,7 +1,7 @@
-// Fault injection without ROS (issue 6): the solver fails on every step for 1 s in the closed
-// loop of a blindfolded user walking in free space (base, user and controller of the
-// simulator). The walker must brake at once, within the braking limits, come to rest, and walk
-// on when the solver recovers.
+// Fault injection without ROS: the solver fails on every step for 1.5 s in the closed loop of a
+// blindfolded user walking in free space at 0.8 m/s (base, user and controller of the
+// simulator); the jerk-limited stop from there takes 1.05 s. The walker must brake at once,
+// within the braking limits, come to rest, and walk on when the solver recovers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,13 +22,13 @@ using namespace iwander_cbmpc::sim;
 
 using testing_support::FailingWhileFlagged;
 
-TEST(FaultClosedLoop, SolverFailingForOneSecondBrakesWithinLimitsThenResumes) {
+TEST(FaultClosedLoop, SolverFailingBrakesWithinLimitsToRestThenResumes) {
   CbmpcSettings settings;
   settings.solver.max_solve_time_s = 2.0;  // timing belongs to the benchmarks
   bool fail = false;
   CbmpcController controller(settings, std::make_unique<FailingWhileFlagged>(settings, &fail));
   const double T = settings.ocp.step_s;
-  const double kFaultStart = 3.0, kFaultEnd = 4.0;
+  const double kFaultStart = 3.0, kFaultEnd = 4.5;
   SimulatedUserSettings user_settings;
   user_settings.blocked_time_s = 5.0;  // the user keeps pushing ahead through the fault
   SimulatedUser user = SimulatedUser::blindfolded(user_settings, Point2(20.0, 0.0));
@@ -88,7 +88,7 @@ TEST(FaultClosedLoop, SolverFailingForOneSecondBrakesWithinLimitsThenResumes) {
     }
     at_rest = at_rest || s->command.isZero();
   }
-  EXPECT_TRUE(at_rest) << "not at rest after 1 s of braking";
+  EXPECT_TRUE(at_rest) << "not at rest after 1.5 s of braking";
   // Recovery: solved again at once, walking again within 2 s.
   EXPECT_EQ(recovered->outcome, StepOutcome::kSolved);
   const auto walking = std::find_if(recovered, steps.end(),

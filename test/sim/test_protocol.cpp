@@ -3,6 +3,8 @@
 // and independent of the number of threads.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <map>
 #include <set>
 #include <string>
@@ -185,6 +187,56 @@ TEST(Protocol, SubjectsWithinTheirBoundsAndReproducible) {
   const std::vector<Subject> many = drawSubjects(d, 600, 3);
   for (const Subject& s : many) sum += s.user.mass;
   EXPECT_NEAR(sum / 600.0, 71.67, 1.5);
+}
+
+TEST(Protocol, TrialsVaryWithinASubjectWithinTheDocumentedRanges) {
+  const SubjectDistribution d;
+  const Subject subject = drawSubjects(d, 1, 5)[0];
+  const SimulatedUserSettings& base = subject.user;
+  double sum_speed = 0.0, sum_speed2 = 0.0;
+  const int n = 400;
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t seed = 1000u + static_cast<std::uint32_t>(i);
+    const SimulatedUserSettings u = trialUser(d, base, seed);
+    const SimulatedUserSettings again = trialUser(d, base, seed);
+    EXPECT_EQ(u.preferred_speed, again.preferred_speed);
+    EXPECT_EQ(u.gait_phase_rad, again.gait_phase_rad);
+    EXPECT_EQ(u.seed, seed);
+    const double f_speed = u.preferred_speed / base.preferred_speed;
+    EXPECT_GE(f_speed, 1.0 - 2.0 * d.preferred_speed_cv - 1e-12);
+    EXPECT_LE(f_speed, 1.0 + 2.0 * d.preferred_speed_cv + 1e-12);
+    // One gain factor for both corrections.
+    EXPECT_NEAR(u.velocity_gain / base.velocity_gain, u.heading_gain / base.heading_gain, 1e-12);
+    EXPECT_LE(std::abs(u.velocity_gain / base.velocity_gain - 1.0), 2.0 * d.gain_cv + 1e-12);
+    EXPECT_LE(std::abs(u.reaction_delay_s / base.reaction_delay_s - 1.0),
+              2.0 * d.reaction_delay_cv + 1e-12);
+    EXPECT_TRUE(within(u.gait_force_amplitude, d.gait_force_amplitude));
+    EXPECT_TRUE(within(u.gait_frequency_hz, d.gait_frequency_hz));
+    EXPECT_GE(u.gait_phase_rad, 0.0);
+    EXPECT_LT(u.gait_phase_rad, 2.0 * M_PI);
+    EXPECT_TRUE(u.validate().empty()) << describe(u.validate());
+    EXPECT_EQ(u.mass, base.mass);  // the body does not change between trials
+    sum_speed += f_speed;
+    sum_speed2 += f_speed * f_speed;
+  }
+  // The spread is the documented one (a +- 2 sd truncated normal has sd 0.88 cv).
+  const double mean = sum_speed / n;
+  const double sd = std::sqrt(sum_speed2 / n - mean * mean);
+  EXPECT_NEAR(mean, 1.0, 0.01);
+  EXPECT_NEAR(sd, 0.88 * d.preferred_speed_cv, 0.2 * d.preferred_speed_cv);
+  // The plan gives each trial of a subject its own user.
+  ProtocolSettings settings;
+  settings.subjects = 1;
+  const ProtocolPlan plan = makePlan(settings);
+  ASSERT_GE(plan.trials.size(), 2u);
+  EXPECT_NE(plan.trials[0].settings.user.preferred_speed,
+            plan.trials[1].settings.user.preferred_speed);
+  // No variation asked for: the subject as drawn.
+  SubjectDistribution none = d;
+  none.preferred_speed_cv = none.gain_cv = none.reaction_delay_cv = 0.0;
+  EXPECT_EQ(trialUser(none, base, 7u).preferred_speed, base.preferred_speed);
+  none.gain_cv = 0.5;
+  EXPECT_FALSE(none.validate().empty());
 }
 
 TEST(Protocol, InvalidDistributionAndSettingsThrow) {

@@ -67,6 +67,13 @@ TEST(SimulatedUserSettings, DefaultsAreValidAndEachBadFieldIsReported) {
       {"user.clearance_slow", [](SimulatedUserSettings& s) { s.clearance_slow = 0.2; }},
       {"user.blocked_speed_ratio", [](SimulatedUserSettings& s) { s.blocked_speed_ratio = 1.0; }},
       {"user.probe_forward_ratio", [](SimulatedUserSettings& s) { s.probe_forward_ratio = 1.5; }},
+      {"user.probe_progress_m", [](SimulatedUserSettings& s) { s.probe_progress_m = -0.1; }},
+      {"user.backup_duration_s", [](SimulatedUserSettings& s) { s.backup_duration_s = 0.0; }},
+      {"user.backup_turn_rad", [](SimulatedUserSettings& s) { s.backup_turn_rad = 4.0; }},
+      {"user.gait_force_amplitude",
+       [](SimulatedUserSettings& s) { s.gait_force_amplitude = -1.0; }},
+      {"user.gait_frequency_hz", [](SimulatedUserSettings& s) { s.gait_frequency_hz = 0.0; }},
+      {"user.gait_phase_rad", [](SimulatedUserSettings& s) { s.gait_phase_rad = kInf; }},
   };
   for (const Case& c : cases) {
     SimulatedUserSettings s;
@@ -281,6 +288,72 @@ TEST(SimulatedUser, BlindfoldedUserBlockedProbesSidewaysThenResumes) {
   // The second episode goes to the right.
   const Wrench later = hold(user, tp + 5.0 + 1.6, tp + 5.0 + 3.5, pose);
   EXPECT_LT(later.y(), -10.0);
+}
+
+TEST(SimulatedUser, BlindfoldedUserBlockedBothWaysBacksOutTurningThenPushesAgain) {
+  // The walker is held in a pocket: it moves in no direction. Probe 1 (left) starts at 1.5 s
+  // and ends at 6.5 s; blocked again, probe 2 (right) runs 8.0 .. 13.0 s. Both failed (no
+  // progress toward B), so at 13.0 s the user backs out for backup_duration_s = 3 s: the wish
+  // is backup_speed = 0.3 m/s away from B and a heading 0.6 rad left of B's direction.
+  const WorldPose pose(0.0, 0.0, 0.0);
+  auto user = SimulatedUser::blindfolded(quiet(), Point2(5.0, 0.0));
+  user.wrench(kT0, pose, Input::Zero());
+  hold(user, kT0, kT0 + 12.9, pose);
+  EXPECT_EQ(user.mode(), Mode::kProbing);
+  EXPECT_EQ(user.probeCount(), 2);
+  EXPECT_EQ(user.backupCount(), 0);
+  hold(user, kT0 + 12.9, kT0 + 13.1, pose);
+  EXPECT_EQ(user.mode(), Mode::kBackingUp);
+  EXPECT_EQ(user.backupCount(), 1);
+  // 2 s into it: the intention has turned to -0.3 m/s along x (0.86 m/s^2 at most), the push
+  // is toward -x: at rest (K_v + D_ff) (-0.3) = -18 N, reached but for the lag; the torque
+  // turns left: K_theta 0.6 = 6 N m.
+  const Wrench back = hold(user, kT0 + 13.1, kT0 + 15.0, pose);
+  EXPECT_LT(user.intendedVelocity().x(), -0.29);
+  EXPECT_NEAR(user.intendedVelocity().y(), 0.0, 1e-9);
+  EXPECT_LT(back.x(), -15.0);
+  EXPECT_NEAR(back.z(), 6.0, 0.1);
+  // After 3 s it pushes toward B again, and backs out the other way after the next two failed
+  // probes.
+  hold(user, kT0 + 15.0, kT0 + 16.1, pose);
+  EXPECT_EQ(user.mode(), Mode::kWalking);
+  hold(user, kT0 + 16.1, kT0 + 16.0 + 1.5 + 5.0 + 1.5 + 5.0 + 0.1, pose);
+  EXPECT_EQ(user.mode(), Mode::kBackingUp);
+  EXPECT_EQ(user.backupCount(), 2);
+  EXPECT_NEAR(hold(user, kT0 + 29.1, kT0 + 31.0, pose).z(), -6.0, 0.1);
+}
+
+TEST(SimulatedUser, AProbeThatMakesProgressDoesNotCountAsFailed) {
+  // Blocked, then each probe moves the walker 0.5 m toward B: no back-up ever.
+  auto user = SimulatedUser::blindfolded(quiet(), Point2(20.0, 0.0));
+  double x = 0.0;
+  user.wrench(kT0, WorldPose(x, 0.0, 0.0), Input::Zero());
+  for (int k = 1; k <= 4000; ++k) {
+    const double t = kT0 + 0.01 * k;
+    if (user.mode() == Mode::kProbing) x += 0.5 / 500.0;  // 0.5 m over a 5 s probe
+    user.wrench(t, WorldPose(x, 0.0, 0.0), Input::Zero());
+  }
+  EXPECT_GE(user.probeCount(), 4);
+  EXPECT_EQ(user.backupCount(), 0);
+}
+
+TEST(SimulatedUser, GaitRippleIsTheDocumentedSinusoidsInTheBaseFrame) {
+  // At rest with no wish (goal reached) the wrench is the ripple alone: amplitude A along body
+  // x at f, along body y at f / 2, whatever the heading.
+  SimulatedUserSettings s = quiet();
+  s.gait_force_amplitude = 2.0;
+  s.gait_frequency_hz = 1.5;
+  s.gait_phase_rad = 0.4;
+  const WorldPose at_goal(3.0, 1.0, 1.1);
+  auto user = SimulatedUser::blindfolded(s, Point2(3.0, 1.0));
+  for (int k = 0; k < 50; ++k) {
+    const double t = kT0 + 0.037 * k;
+    const Wrench w = user.wrench(t, at_goal, Input::Zero());
+    const double phase = 2.0 * kPi * 1.5 * t + 0.4;
+    EXPECT_NEAR(w.x(), 2.0 * std::sin(phase), 1e-9) << "t " << t;
+    EXPECT_NEAR(w.y(), 2.0 * std::sin(0.5 * phase), 1e-9) << "t " << t;
+    EXPECT_NEAR(w.z(), 0.0, 1e-12);
+  }
 }
 
 TEST(SimulatedUser, BlindfoldedUserWhoseWalkerFollowsNeverProbes) {

@@ -318,14 +318,15 @@ TEST(SupervisorAtWall, SolverFailureBrakesAwareOfTheWall) {
 
 TEST(SupervisorAtWall, EverySolveLateFollowsTheShiftedPlanBrieflyThenBrakes) {
   // From the fault on, every solve takes >= 1 s (injected): none is ever in time. A gentle push
-  // (15 N), so that at the fault the wall is still far and the plan's rows are not binding: its
+  // (6 N, 0.3 m/s), so that at the fault the wall is still far and the plan's rows are not
+  // binding: its
   // shifted tail passes the exact check from where the walker really is. (Pressed against the
   // wall, the base's own lag moves the walker off the plan's prediction by more than the check's
   // 1e-6 tolerance and the brake takes over at once; the test below covers that case.)
   const SupervisorConfig config = defaultConfig();
   const WallRun run = driveAtWall(
       config, [](double, PeriodInput&, perception::LaserScan&, perception::LaserScan&) {}, 6.0,
-      nullptr, [](double) { return Wrench(15.0, 0.0, 0.0); }, [](ControlPeriodSupervisor& s) { s.setLatencyInjection(injection(1.0, 1.0, 3)); });
+      nullptr, [](double) { return Wrench(6.0, 0.0, 0.0); }, [](ControlPeriodSupervisor& s) { s.setLatencyInjection(injection(1.0, 1.0, 3)); });
   expectNoContact(run);
   expectStandsStill(run);
   const auto after = run.faulted();

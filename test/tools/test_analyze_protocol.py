@@ -113,6 +113,23 @@ def main():
         fail(f"effect: the 20 % E_L reduction was not found: {row}")
     if "| -20.0 % |" not in report:
         fail("effect: the percent change of E_L is not about -20 %")
+    with open(os.path.join(d, "effects.csv")) as f:
+        effects = list(csv.DictReader(f))
+    conds = sorted({r["condition"] for r in effects})
+    if conds != ["45l", "45r", "corridor", "front", "none"]:
+        fail(f"effect: effects.csv must have one block per condition, got {conds}")
+    el = [r for r in effects if r["condition"] == "corridor" and r["metric"] == "E_L"][0]
+    if not (float(el["ci_hi"]) < 0.0 and float(el["d_z_hi"]) < 0.0 and el["status"] == "ok"):
+        fail(f"effect: the E_L reduction's interval must exclude 0: {el}")
+    if not float(el["ci_lo"]) < float(el["diff"]) < float(el["ci_hi"]):
+        fail(f"effect: the difference must lie inside its interval: {el}")
+    if not float(el["within_sd"]) > 0.0:
+        fail(f"effect: the corridor's repeated trials must give a within-subject SD: {el}")
+    ea = [r for r in effects if r["condition"] == "front" and r["metric"] == "E_A"][0]
+    if ea["status"] != "no variance":
+        fail(f"effect: equal E_A at Front must say 'no variance': {ea}")
+    if "## Effect sizes per condition" not in report:
+        fail("effect: the report lacks the effect-size section")
 
     d = os.path.join(work, "one_controller")
     fixture(d, 3, controllers=("admittance",))

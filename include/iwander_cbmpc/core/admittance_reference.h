@@ -15,10 +15,11 @@
 
 namespace iwander_cbmpc {
 
-/// Poses x_ref_0 .. x_ref_N (x_ref_0 = 0) of the admittance reference. Returns N + 1 states.
+/// Poses x_ref_0 .. x_ref_N (x_ref_0 = 0) of the admittance reference. Returns N + 1 states;
+/// with `velocities`, also the model's velocities at steps 1 .. N (start frame, N entries).
 void admittanceReference(const AdmittanceSettings& admittance, const Wrench& wrench,
                          const Input& initial_velocity, double step_s, int steps,
-                         StateTrajectory& reference);
+                         StateTrajectory& reference, InputSequence* velocities = nullptr);
 
 /// The admittance velocity after `steps` RK4 steps of `step_s` from `initial_velocity`.
 Input admittanceVelocity(const AdmittanceSettings& admittance, const Wrench& wrench,

@@ -3,7 +3,6 @@
 // and the braking fallback whenever the plan cannot be trusted.
 #pragma once
 
-#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -128,6 +127,8 @@ class CbmpcController {
   StepResult result_;
   Input previous_input_ = Input::Zero();
   Input previous_input2_ = Input::Zero();
+  /// The admittance model's velocities at steps 1 .. N of this step's reference.
+  InputSequence reference_velocities_;
   InputSequence zero_warm_;
   char message_buffer_[256] = {};
 };

@@ -1,7 +1,7 @@
 // The CB-MPC optimal control problem of paper Eq. (12), single shooting in the inputs.
 //
 //   J(u, s) = sum_{k=1..N} ||x_k - x_ref_k||_Q^2 + sum_{k=0..N-1} ||u_k - e u_ref_k||_R^2
-//           + sum_{k=0..N-1} ||(u_k - 2 u_{k-1} + u_{k-2}) / T^2||_K^2
+//           + sum_{k=0..N-1} ||(d_k - 2 d_{k-1} + d_{k-2}) / T^2||_K^2,  d_k = u_k - f u_ref_k
 //           + sum_{k=0..N-1} (rho_1 s_k + rho_2 s_k^2)                      (cost, Eq. (3))
 //   x_0 = 0, x_{k+1} = x_k + T g(x_k, u_k)                                    (Eq. (2))
 //   r_{k,i} = dh_{j*}/dt (x_k, u_k) + gamma (h_{j*}(x_k) - h_floor_i) + s_k >= 0,
@@ -9,15 +9,21 @@
 //             (or, with RowFace::kLargestRow, the separating face with the largest row)
 //   s_k >= 0,  |u_{k,d}| <= u_max_d
 //
-// e = 0 (EffortTerm::kAbsolute, the paper's Eq. (3) read literally) or 1
-// (kReferenceDeviation): u_ref_k = [Rot(-th_ref_k) (p_ref_{k+1} - p_ref_k); th_ref_{k+1} -
-// th_ref_k] / T is the input whose Euler rollout is the reference itself, so with e = 1 the
-// plan u = u_ref costs nothing but its jerk: in free space the walker follows its admittance.
-// u_{-1}, u_{-2} are the last two applied commands, so k = 0, 1 of the jerk term reach into the
-// past. The paper sums the tracking error from k = 0, where it is identically zero (x_0 = x_ref_0
-// = 0); we sum from k = 1 to N so that the final predicted pose is tracked too. The slack
-// penalty is not in the paper: it says neither how the slack is weighted nor that it is shared
-// by all points of a step; we use one slack per step as its Eq. (12b) writes.
+// e (effort_term) and f (jerk_term) are 0 (InputPenalty::kAbsolute, the paper's Eq. (3) read
+// literally) or 1 (kReferenceDeviation). u_ref_k is the admittance model's velocity at the end
+// of step k, in the body frame of pose k: the command that, held over step k, brings the base
+// to the model's velocity when the model gets there (what the AC commands too); with a
+// deviation term x_ref_k is the Euler rollout of u_ref (referenceInputs()). u_{-1}, u_{-2} are
+// the last two applied commands, so k = 0, 1 of the jerk term reach into the past; there the
+// deviation counts as none (u_ref_{-1} = u_{-1}, u_ref_{-2} = u_{-2}): the reference restarts
+// from the measured velocity every step, so a deviation of an earlier step is not one from
+// this reference, and carrying it over (as a trend for the second difference to continue)
+// drove the walker backward, away from a wall it was pushed at. With e = f = 1, u = u_ref
+// costs nothing: in free space the walker is its admittance model. The
+// paper sums the tracking error from k = 0, where it is identically zero (x_0 = x_ref_0 =
+// 0); we sum from k = 1 to N so that the final predicted pose is tracked too. The slack penalty is
+// not in the paper: it says neither how the slack is weighted nor that it is shared by all
+// points of a step; we use one slack per step as its Eq. (12b) writes.
 #pragma once
 
 #include <vector>
@@ -40,16 +46,24 @@ struct OcpData {
   /// Which face a row imposes. The default is the paper's and the benchmark's problem; the
   /// controller's step() uses OcpSettings::row_face.
   RowFace row_face = RowFace::kLargestValue;
-  /// What R penalises (the default is the paper's literal term, the benchmark's problem); with
-  /// kReferenceDeviation, reference_inputs holds u_ref_0 .. u_ref_{N-1} (referenceInputs()).
-  EffortTerm effort_term = EffortTerm::kAbsolute;
+  /// What R and K penalise (the defaults are the paper's literal terms, the benchmark's
+  /// problem). With either term kReferenceDeviation, reference_inputs holds u_ref_0 ..
+  /// u_ref_{N-1} (referenceInputs()).
+  InputPenalty effort_term = InputPenalty::kAbsolute;
+  InputPenalty jerk_term = InputPenalty::kAbsolute;
   InputSequence reference_inputs;
 
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
 };
 
-/// u_ref_k of the reference (see the file comment): N inputs from N + 1 poses.
-void referenceInputs(const StateTrajectory& reference, double step_s, InputSequence& inputs);
+/// The reference of the deviation terms from the admittance model's N velocities at steps
+/// 1 .. N (start frame, admittanceReference()): inputs u_ref_k = Rot(-th_k) v_{k+1} and the
+/// N + 1 poses x_k they reach under the OCP's own Euler rollout (x_0 = 0). The poses replace
+/// the RK4 poses as x_ref, so that tracking, effort and jerk agree on one reference: the RK4
+/// poses and these differ by the rectangle rule's error, at most T / 2 times the velocity
+/// change over the horizon.
+void referenceInputs(const InputSequence& velocities, double step_s, InputSequence& inputs,
+                     StateTrajectory& poses);
 
 /// Cached quantities of one rollout; reused by cost and row evaluations.
 struct Rollout {

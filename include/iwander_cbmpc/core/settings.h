@@ -32,22 +32,23 @@ enum class RowFace : int {
 const char* toString(RowFace rule);
 bool parseRowFace(const std::string& text, RowFace& rule);
 
-/// The effort term of the OCP's cost (ocp_model.h).
-enum class EffortTerm : int {
-  /// sum_k ||u_k||^2_R: paper Eq. (3) read literally, and the solver benchmark's definition. It
-  /// pulls every command toward zero: with Table II's weights the walker settles well below the
-  /// admittance velocity F / D (docs/transparency.md has the effective damping).
+/// What the effort term R and the jerk term K of the OCP's cost measure (ocp_model.h).
+enum class InputPenalty : int {
+  /// The input itself: sum_k ||u_k||^2_R and sum_k ||d2u_k/dt2||^2_K, paper Eq. (3) read
+  /// literally, and the solver benchmark's definition. R pulls every command toward zero: with
+  /// Table II's weights the walker settles well below the admittance velocity F / D, and K holds
+  /// it back while the reference accelerates (docs/transparency.md has both figures).
   kAbsolute = 0,
-  /// sum_k ||u_k - u_ref_k||^2_R, u_ref_k the input that moves the base along the admittance
+  /// The input's deviation from u_ref, the input that moves the base along the admittance
   /// reference (ocp_model.h): the paper's "penalizing deviations from the reference trajectory
-  /// in state and control space". In free space the optimum is u = u_ref: the walker feels
-  /// exactly like its admittance model (effective damping D).
+  /// in state and control space". In free space u = u_ref costs nothing: the walker feels
+  /// exactly like its admittance model, with the model's own acceleration and jerk.
   kReferenceDeviation = 1,
 };
 
 /// "absolute" or "reference_deviation" (toString's names); false for anything else.
-const char* toString(EffortTerm term);
-bool parseEffortTerm(const std::string& text, EffortTerm& term);
+const char* toString(InputPenalty term);
+bool parseInputPenalty(const std::string& text, InputPenalty& term);
 
 /// The optimal control problem of paper Eq. (12) with the slack penalty made explicit.
 struct OcpSettings {
@@ -85,13 +86,15 @@ struct OcpSettings {
   /// finer near-field points appear). With 0 the walker drove at such a jamb at 0.5 m/s and met
   /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there.
   double corner_face_margin = 0.02;
-  /// What the effort weight R penalises (EffortTerm). The paper's text reads both ways. The
-  /// default is still the literal term, with which every safety figure of the README was
-  /// measured; reference_deviation makes the walker as heavy as its admittance model and no
-  /// heavier (docs/transparency.md), and becomes the default once the campaign and the fault
-  /// table are measured with it. The solver benchmark keeps the literal term, as its
-  /// definition requires.
-  EffortTerm effort_term = EffortTerm::kAbsolute;
+  /// What the effort weight R penalises in step() (InputPenalty). The paper's text reads both
+  /// ways; reference_deviation makes the walker as heavy as its admittance model and no heavier
+  /// (docs/transparency.md). solve() takes the terms from its OcpData: the solver benchmark keeps
+  /// the literal terms, as its definition requires.
+  InputPenalty effort_term = InputPenalty::kReferenceDeviation;
+  /// What the jerk weight K penalises in step(): with reference_deviation the second difference
+  /// of u - u_ref, so the walker accelerates with its model instead of lagging it; K still
+  /// smooths every deviation the barriers impose (docs/transparency.md).
+  InputPenalty jerk_term = InputPenalty::kReferenceDeviation;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.

@@ -84,6 +84,25 @@ struct SubjectDistribution {
   /// unpredictable part and differs between a steady and an unsteady walker.
   TruncatedNormal force_noise_std{1.0, 0.3, 0.4, 1.6};
 
+  // Trial-to-trial variation within one subject: every trial multiplies the subject's value by
+  // its own factor 1 + cv z, z a standard normal truncated to +- 2 (drawn from the trial's
+  // seed, so a trial is reproducible on its own). Without it a subject is the same machine in
+  // every trial and every test of the protocol is "significant" whatever the effect size.
+  /// Self-selected gait speed varies by 3 .. 6 % between repeated trials of one healthy adult
+  /// (more in older and impaired walkers); 5 %.
+  double preferred_speed_cv = 0.05;
+  /// How firmly a person corrects speed and heading (K_v, K_theta) varies with attention and
+  /// fatigue; 10 % (one factor for both: a firmer trial is firmer in both).
+  double gain_cv = 0.10;
+  /// Simple reaction times vary by 10 .. 20 % from trial to trial; 15 %.
+  double reaction_delay_cv = 0.15;
+  /// The push profile: the gait's force ripple (SimulatedUser step 6), drawn per trial. A
+  /// trunk support sees the stride's force oscillation of a few newtons: 2 +- 0.75 N
+  /// (0.5 .. 3.5 N) ...
+  TruncatedNormal gait_force_amplitude{2.0, 0.75, 0.5, 3.5};
+  /// ... at the step frequency of a slow walk, 1.6 +- 0.15 Hz (1.3 .. 1.9), in a random phase.
+  TruncatedNormal gait_frequency_hz{1.6, 0.15, 1.3, 1.9};
+
   /// Every entry with std < 0, lower > upper, non-finite numbers, or bounds that would make an
   /// invalid SimulatedUserSettings (keys "subjects.<field>"); empty when usable.
   std::vector<SettingsViolation> validate() const;
@@ -96,6 +115,11 @@ struct Subject {
   /// Controller order: true when the AC block comes first.
   bool admittance_first = false;
 };
+
+/// The user of one trial: `subject` with the trial-to-trial variation of `distribution` drawn
+/// from `trial_seed` (the noise generator's seed becomes `trial_seed` too).
+SimulatedUserSettings trialUser(const SubjectDistribution& distribution,
+                                const SimulatedUserSettings& subject, std::uint32_t trial_seed);
 
 /// `count` subjects drawn from `distribution` on top of `base` (whose other fields, e.g. noise
 /// of the torque, are kept), reproducible from `seed`; subject i's parameters do not depend on

@@ -39,9 +39,17 @@
 //      normal n of e_B, to the left in the first probe, to the right in the second, and so on
 //      (a person who meets an unseen obstacle steps one way and keeps going; alternating within
 //      one probe would cancel out). Afterwards it pushes toward B again (and probes again if
-//      still blocked).
-//   6. Output: Gaussian noise N(0, force_noise_std^2) on Fx and Fy, N(0, torque_noise_std^2) on
-//      tau_z (a seeded std::mt19937; nothing is drawn when the std is 0), the force limited
+//      still blocked). A probe fails when it brought the walker less than probe_progress_m
+//      closer to B. After a failed probe to each side in a row (blocked in every probed
+//      direction: a pocket) the user backs out: for backup_duration_s it wishes backup_speed
+//      away from B and a heading turned by backup_turn_rad from B's direction (to the left
+//      after the first such back-up, to the right after the next, ...), then pushes toward B
+//      again. Without it a walker held in a pocket by its barriers stays there forever.
+//   6. Output: the gait's force ripple, gait_force_amplitude sin(2 pi f t + phi) along the
+//      walker's body x (fore-aft, at the step frequency f = gait_frequency_hz) and the same
+//      amplitude at f / 2 along body y (the lateral sway of each stride), phi = gait_phase_rad;
+//      Gaussian noise N(0, force_noise_std^2) on Fx and Fy, N(0, torque_noise_std^2) on
+//      tau_z (a seeded std::mt19937; nothing is drawn when the std is 0); the force limited
 //      again to max_force and the torque to max_torque (a person's strength does not grow with
 //      tremor), the force rotated into the base frame: F_base = R(theta)^T F.
 //   The goal (blindfolded: B; sighted: the last waypoint) is reached when the walker's centre is
@@ -93,6 +101,15 @@ struct SimulatedUserSettings {
   double probe_amplitude = 0.5;       ///< sidestep intended speed while probing [m/s]
   double probe_duration_s = 5.0;      ///< how long one probe lasts [s]
   double probe_forward_ratio = 0.3;   ///< forward intention while probing, fraction of v_pref
+  /// A probe that brought the walker less than this closer to B failed [m].
+  double probe_progress_m = 0.2;
+  double backup_speed = 0.3;          ///< wished speed away from B when backing out [m/s]
+  double backup_duration_s = 3.0;     ///< how long one back-up lasts [s]
+  double backup_turn_rad = 0.6;       ///< heading offset from B while backing out [rad]
+  /// Gait ripple (step 6): amplitude [N] (0: none), step frequency [Hz], phase [rad].
+  double gait_force_amplitude = 0.0;
+  double gait_frequency_hz = 1.6;
+  double gait_phase_rad = 0.0;
   std::uint32_t seed = 1;             ///< seed of the noise generator
 
   /// Every violated bound (keys "user.<field>"); empty when usable.
@@ -108,7 +125,7 @@ using ClearanceAhead =
 
 class SimulatedUser {
  public:
-  enum class Mode { kWalking, kProbing, kReached };
+  enum class Mode { kWalking, kProbing, kBackingUp, kReached };
 
   /// A user who sees: walks through `waypoints` (world frame [m], at least one) in order.
   /// An empty `clearance_ahead` means nothing is ever in the way. Throws std::invalid_argument
@@ -134,6 +151,8 @@ class SimulatedUser {
   std::size_t currentWaypoint() const { return waypoint_; }
   /// Number of probes started since reset() (blindfolded).
   int probeCount() const { return probe_count_; }
+  /// Number of back-ups started since reset() (blindfolded).
+  int backupCount() const { return backup_count_; }
   /// The intention v_i of step 2 [m/s, world frame].
   const Eigen::Vector2d& intendedVelocity() const { return intention_; }
   const SimulatedUserSettings& settings() const { return settings_; }
@@ -164,7 +183,11 @@ class SimulatedUser {
   double torque_ = 0.0;                              // lagged [N m]
   double blocked_s_ = 0.0;
   double probe_start_s_ = 0.0;
+  double probe_start_distance_ = 0.0;  // to B when the probe started [m]
   int probe_count_ = 0;
+  int failed_probes_in_row_ = 0;
+  double backup_start_s_ = 0.0;
+  int backup_count_ = 0;
   double last_heading_ = 0.0;
 };
 
