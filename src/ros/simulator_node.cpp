@@ -25,6 +25,9 @@
 // negative (-1 m) or beyond_max (range_max + 1 m)),
 // ft_silent (no wrench), wrench_spike (the user's wrench times fault_spike_factor),
 // clock_jump (the clock jumps back by fault_clock_jump_s at the fault's start).
+// ~hold_start_until_subscribed (a list of this node's topics, default none) holds the trial's
+// start, after the first command, until each has a subscriber: a checker that connects late
+// on a loaded machine would otherwise miss the latched start of a fault.
 //
 // The simulator's odometry is perfect: the odom frame is the world frame of the world file.
 // Extra topics for tests and tools: sim/ground_truth (Odometry), sim/collisions (Int32, latched
@@ -52,6 +55,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/sim/lidar_sim.h"
@@ -116,6 +120,7 @@ struct SimulatorParams {
   double fault_valid_fraction = 0.1;
   double fault_spike_factor = 10.0;
   double fault_clock_jump_s = 2.0;
+  std::vector<std::string> hold_start_until_subscribed;
 };
 
 SimulatorParams loadParams(const ros::NodeHandle& pnh) {
@@ -179,6 +184,8 @@ SimulatorParams loadParams(const ros::NodeHandle& pnh) {
     throw std::runtime_error("~fault clock_jump needs /use_sim_time (the node owns /clock)");
   }
   if (p.seed < 0) throw std::runtime_error("~seed must be >= 0");
+  pnh.param("hold_start_until_subscribed", p.hold_start_until_subscribed,
+            p.hold_start_until_subscribed);
   // Unpaced or much faster, the 40 Hz scans outrun the controller's message handling (their
   // stamps fall behind /clock and the watchdog rightly calls them stale).
   if (!(std::isfinite(p.speed_up) && p.speed_up > 0.0 && p.speed_up <= 10.0)) {
@@ -250,6 +257,12 @@ class SimulatorNode {
                              ros::TransportHints().tcpNoDelay());
     slack_sub_ = nh_.subscribe("cbmpc/max_slack", 10, &SimulatorNode::onSlack, this);
     publishCollisionCount();
+    for (const std::string& topic : params_.hold_start_until_subscribed) {
+      if (publisherOf(topic) == nullptr) {
+        throw std::runtime_error("~hold_start_until_subscribed: '" + topic +
+                                 "' is not a topic this node publishes");
+      }
+    }
     ROS_INFO_STREAM("simulator: world '" << world_.name << "', " << sim::toString(params_.behaviour)
                     << " user, goal (" << world_.goal.x() << ", " << world_.goal.y() << "), seed "
                     << params_.seed << ", speed-up " << params_.speed_up);
@@ -312,11 +325,33 @@ class SimulatorNode {
     command_ = Input(m->linear.x, m->linear.y, m->angular.z);
     if (!command_.allFinite()) command_.setZero();  // a base never executes NaN
     command_time_ = now_;
-    if (trial_start_.isZero()) {
+    if (trial_start_.isZero() && !subscribersMissing()) {
       trial_start_ = now_ + ros::Duration(params_.start_delay_s);
       ROS_INFO_STREAM("simulator: first cmd_vel; the user starts pushing in "
                       << params_.start_delay_s << " s");
     }
+  }
+
+  /// True while a topic of ~hold_start_until_subscribed has no subscriber yet (logged once).
+  bool subscribersMissing() {
+    for (const std::string& topic : params_.hold_start_until_subscribed) {
+      const ros::Publisher* pub = publisherOf(topic);  // checked at construction
+      if (pub->getNumSubscribers() == 0) {
+        ROS_INFO_STREAM_ONCE("simulator: the trial waits for a subscriber of " << pub->getTopic());
+        return true;
+      }
+    }
+    return false;
+  }
+
+  const ros::Publisher* publisherOf(const std::string& topic) const {
+    const std::string resolved = nh_.resolveName(topic);
+    for (const ros::Publisher* pub :
+         {&scan_pub_[0], &scan_pub_[1], &wrench_pub_, &odom_pub_, &truth_pub_, &clearance_pub_,
+          &collisions_pub_, &collision_pub_, &summary_pub_, &markers_pub_, &fault_pub_}) {
+      if (pub->getTopic() == resolved) return pub;
+    }
+    return nullptr;
   }
 
   void onSlack(const std_msgs::Float64::ConstPtr& m) {

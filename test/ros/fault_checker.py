@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks the walker's answer to one injected fault (issue 6), through the whole ROS stack.
+"""Checks the walker's answer to one injected fault, through the whole ROS stack.
 
 The simulator (cbmpc_simulator_node, ~fault...) injects the fault into what the drivers would
 publish and says on sim/fault_active when it starts and ends. This node records every cmd_vel
@@ -18,6 +18,10 @@ and every /diagnostics status of the controller, then checks, from the test file
                      may be faster than the last one before it by more than this (0.15: the
                      walker may still be accelerating toward its cruise speed when the fault
                      starts; an unguarded 10x spike added 0.32 m/s)
+  tolerated_reason   for "normal": a report that is not normal passes when its reason contains
+                     this text (a cause the fault cannot produce, such as a scan delivered
+                     late under CPU load: "stale"); every other reason fails, and each
+                     tolerated one is logged
   resume_within      [s] after the fault ends a command faster than resume_speed must come
   resume_speed       [m/s]
   wall_limit         [s] wall clock to wait for the fault to end plus the resume window
@@ -132,7 +136,15 @@ class FaultChecker(unittest.TestCase):
                       rospy.get_param("~name", "?"), sorted(set(reported)), reasons)
         self.assertTrue(reported, "no /diagnostics report during the fault")
         if expect == "normal":
-            self.assertTrue(all(a == "normal" for a in reported), "reported %s" % reported)
+            tolerated = rospy.get_param("~tolerated_reason", "")
+            caused = [(a, r) for t, a, r in actions
+                      if t_start < t <= t_end + 1.1 and a != "normal"
+                      and not (tolerated and tolerated in r)]
+            if tolerated:
+                rospy.loginfo("fault: %d report(s) not normal for a tolerated reason ('%s')",
+                              sum(1 for t, a, r in actions if t_start < t <= t_end + 1.1
+                                  and a != "normal" and tolerated in r), tolerated)
+            self.assertFalse(caused, "reported %s: %s" % (reported, caused))
         elif expect == "brake_or_normal":
             self.assertTrue(all(a in ("normal", "brake") for a in reported), "reported %s" % reported)
         else:
@@ -147,26 +159,39 @@ class FaultChecker(unittest.TestCase):
             self.assertLessEqual(peak, speed_before + max_rise,
                                  "the fault sped the walker up: %.3f -> %.3f" % (speed_before, peak))
 
+        braking_run = None
+        if rospy.get_param("~braking", False):
+            # The braking profile (core/braking.h) lowers the planar speed at every period until
+            # rest. Its first command is the first of the strictly falling run of commands that
+            # ends at rest: a command that dips by chance before it (the optimiser's commands
+            # vary by a few cm/s at cruise) is not braking, and would fake both an earlier
+            # action and a jerk the profile never made.
+            rest = next((k for k, c in enumerate(during) if planar(c) < 1e-6 and
+                         abs(c[3]) < 1e-6), None)
+            self.assertIsNotNone(rest, "did not come to rest during the fault")
+            first = rest
+            while first > 0 and planar(during[first - 1]) > planar(during[first]) + 1e-4:
+                first -= 1
+            braking_run = (first, rest)
+
         if expect in ("degrade", "brake"):
-            slowed = [c for c in during if planar(c) < speed_before - 1e-3]
+            if braking_run is not None:
+                slowed = during[braking_run[0]:]
+            else:
+                slowed = [c for c in during if planar(c) < speed_before - 1e-3]
             self.assertTrue(slowed, "no command slowed down during the fault")
             time_to_act = slowed[0][0] - t_start
             rospy.loginfo("fault: time to act %.3f s (limit %.3f s)", time_to_act,
                           rospy.get_param("~max_time_to_act"))
             self.assertLessEqual(time_to_act, rospy.get_param("~max_time_to_act"))
 
-        if rospy.get_param("~braking", False):
-            # From the first slowing command on, one command per period: the planar command
-            # must fall to rest within the braking limits (a small tolerance for the float
-            # round trip of the message).
-            # Per channel, like the profile. Its first step may cut a positive acceleration at
-            # once (core/braking.h: braking never adds speed), so the jerk limit is checked
-            # from the step after the first braking one.
-            series = [before[-1]] + [c for c in during if c[0] >= slowed[0][0]]
-            rest = next((k for k, c in enumerate(series) if planar(c) < 1e-6 and
-                         abs(c[3]) < 1e-6), None)
-            self.assertIsNotNone(rest, "did not come to rest during the fault")
-            series = series[:rest + 1]
+        if braking_run is not None:
+            # One command per period, checked per channel like the profile, with a small
+            # tolerance for the float round trip of the message. The profile's first step may
+            # cut a positive acceleration at once (braking never adds speed), so the jerk limit
+            # is checked from the step after the first braking one.
+            first, rest = braking_run
+            series = ([during[first - 1]] if first > 0 else [before[-1]]) + during[first:rest + 1]
             rospy.loginfo("fault: braking series %s",
                           [tuple(round(v, 4) for v in c[1:]) for c in series])
             decel = max([abs(series[k][d] - series[k - 1][d]) / PERIOD
