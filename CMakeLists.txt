@@ -88,7 +88,8 @@ iwander_warnings(iwander_cbmpc_perception)
 # ---- ROS-free control-period supervisor: the one period the node, the trials and the fuzz
 # harness all run (checks, safety action, deadline, backup, command history) ----------------
 add_library(iwander_cbmpc_supervisor src/supervisor/control_period_supervisor.cpp
-  src/supervisor/obstacle_aware_brake.cpp src/supervisor/solve_latency_injection.cpp)
+  src/supervisor/obstacle_aware_brake.cpp src/supervisor/solve_latency_injection.cpp
+  src/supervisor/stopping_guard.cpp)
 add_library(iwander_cbmpc::supervisor ALIAS iwander_cbmpc_supervisor)
 target_link_libraries(iwander_cbmpc_supervisor PUBLIC iwander_cbmpc_core iwander_cbmpc_perception)
 set_target_properties(iwander_cbmpc_supervisor PROPERTIES
@@ -186,7 +187,7 @@ target_link_libraries(cbmpc_bench_transparency PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_transparency)
 
 add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
-target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception)
+target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception iwander_cbmpc_supervisor)
 iwander_warnings(cbmpc_bench_scan_fusion)
 
 # ---- fuzzing (issue 6): libFuzzer harnesses, clang only (scripts/run_fuzz.sh) ----------------

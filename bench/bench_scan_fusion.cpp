@@ -8,6 +8,10 @@
 // 200 warm-up iterations, single threaded: wall-clock time (what the control period sees) and
 // this thread's CPU time (the same without the time the scheduler gave to other processes, so a
 // tail caused by a loaded machine can be told from one caused by the fusion).
+// Then the stopping guard of the same period (surfacePoints() and stoppableFraction()) on the
+// same points for a few commands: straight on, diagonal and turning at the input limits, a
+// cruise, a slide toward a wall and backing away; per command the fraction it lets through and
+// median, p99 and max [ms].
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +24,7 @@
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
+#include "iwander_cbmpc/supervisor/stopping_guard.h"
 #include "../tools/command_line.h"
 
 namespace {
@@ -173,5 +178,29 @@ int main(int argc, char** argv) {
   std::printf("iterations %d  cpu:  median %.4f  p90 %.4f  p99 %.4f  max %.4f ms  (sink %.1f)\n",
               iterations, percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.9),
               percentile(cpu_ms, 0.99), percentile(cpu_ms, 1.0), sink);
+
+  CbmpcSettings cbmpc;
+  cbmpc.footprint = settings.footprint;
+  supervisor::StoppingGuard guard(cbmpc);
+  PointList surface;
+  fusion.surfacePoints(surface);
+  std::printf("stopping guard: %zu surface points\n", surface.size());
+  const Input commands[] = {Input(1.0, 0.0, 0.0),  Input(1.0, 1.0, 1.5), Input(0.8, 0.0, 0.05),
+                            Input(0.3, -0.5, -1.0), Input(-0.5, 0.0, 0.0)};
+  for (const Input& u : commands) {
+    std::vector<double> guard_ms;
+    guard_ms.reserve(static_cast<std::size_t>(iterations));
+    double fraction = 1.0;
+    for (int k = 0; k < warm_up + iterations; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      fusion.surfacePoints(surface);
+      fraction = guard.stoppableFraction(surface, u);
+      const auto stop = std::chrono::steady_clock::now();
+      if (k >= warm_up) guard_ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
+    }
+    std::printf("  u = (%5.2f, %5.2f, %5.2f): fraction %.4f  wall: median %.4f  p99 %.4f  max %.4f ms\n",
+                u.x(), u.y(), u.z(), fraction, percentile(guard_ms, 0.5),
+                percentile(guard_ms, 0.99), percentile(guard_ms, 1.0));
+  }
   return 0;
 }

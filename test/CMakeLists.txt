@@ -30,6 +30,7 @@ endforeach()
 # The control-period supervisor: its brake and latency hook alone, and in the closed loop at a
 # wall with every fault class (the simulator's base, LiDARs and wall).
 iwander_gtest(supervisor test_obstacle_aware_brake iwander_cbmpc_supervisor)
+iwander_gtest(supervisor test_stopping_guard iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_control_period_supervisor iwander_cbmpc_sim)
 # The simulated protocol of the paper's experiments (issue 5).
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)

@@ -52,7 +52,7 @@ int usage(const std::string& why) {
 struct Tally {
   int episodes = 0, reached = 0, collisions = 0, collided = 0, penetrated = 0, with_slack = 0;
   int errors = 0, fallbacks = 0, frozen = 0, freezes = 0, free_space_freezes = 0;
-  long deadline_misses = 0, shifted_plan_periods = 0, brakes_below_floor = 0;
+  long deadline_misses = 0, shifted_plan_periods = 0, brakes_below_floor = 0, guard_cuts = 0;
   std::map<std::string, int> unreached_by;
   double max_slack = 0.0, reached_time = 0.0;
   std::vector<double> clearance;
@@ -73,6 +73,7 @@ struct Tally {
     deadline_misses += s.deadline_misses;
     shifted_plan_periods += s.shifted_plan_periods;
     brakes_below_floor += s.brakes_below_floor;
+    guard_cuts += s.stopping_guard_periods;
     if (std::isfinite(s.min_clearance_m)) clearance.push_back(s.min_clearance_m);
     frozen += stalls.freezes > 0 ? 1 : 0;
     freezes += stalls.freezes;
@@ -86,12 +87,12 @@ void printTally(const char* name, const Tally& t) {
       "%-11s reached %d/%d (%.1f %%, mean %.1f s) | collisions %d in %d episodes | penetration "
       "%d | min clearance p0 %.3f p5 %.3f p50 %.3f m | slack in %d episodes, max %.3g | "
       "fallbacks %d | deadline misses %ld (shifted plan %ld) | brakes below a floor %ld | "
-      "freezes %d in %d episodes (%d in free space) | errors %d\n",
+      "stopping-guard cuts %ld | freezes %d in %d episodes (%d in free space) | errors %d\n",
       name, t.reached, t.episodes, t.episodes ? 100.0 * t.reached / t.episodes : 0.0,
       t.reached ? t.reached_time / t.reached : 0.0, t.collisions, t.collided, t.penetrated,
       percentile(t.clearance, 0.0), percentile(t.clearance, 0.05), percentile(t.clearance, 0.5),
       t.with_slack, t.max_slack, t.fallbacks, t.deadline_misses, t.shifted_plan_periods,
-      t.brakes_below_floor, t.freezes, t.frozen, t.free_space_freezes, t.errors);
+      t.brakes_below_floor, t.guard_cuts, t.freezes, t.frozen, t.free_space_freezes, t.errors);
   std::printf("%-11s unreached:", "");
   for (const char* why : {kUnreachedBlocked, kUnreachedFreeFreeze, kUnreachedObstacleFreeze,
                           kUnreachedUserStopped,

@@ -185,6 +185,7 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   fused_.reserve(kInitialPointCapacity);
   rank_.reserve(kInitialPointCapacity);
   too_close_dir_.reserve(kInitialPointCapacity);
+  far_ends_.reserve(kInitialPointCapacity);
   for (auto& directions : beam_directions_) directions.cos_sin.reserve(kInitialPointCapacity / 2);
   voxel_of_point_.reserve(kInitialPointCapacity);
   nearest_in_voxel_.reserve(kInitialPointCapacity);
@@ -346,14 +347,29 @@ ScanError ScanFusion::addScan(const LaserScan& scan, const MountPose& mount) {
     too_close_dir_.push_back(std::isinf(raw) ? beam : Eigen::Vector2d::Zero());
     ++counters_.points_in;
     thinned_ = false;
+    if (std::isinf(raw)) {
+      // The far end of where the obstacle can be, for the stopping guard: the near end says
+      // which way the corner must not move, the far end how far ahead a surface may stand.
+      const Eigen::Vector3d far(mount.x + scan.range_min * beam.x(),
+                                mount.y + scan.range_min * beam.y(), mount.z);
+      if (!isSelfHit(far)) far_ends_.emplace_back(far.x(), far.y());
+    }
   }
   return ScanError::kOk;
+}
+
+void ScanFusion::surfacePoints(PointList& out) const {
+  out.assign(far_ends_.begin(), far_ends_.end());
+  for (std::size_t i = 0; i < fused_.size(); ++i) {
+    if (too_close_dir_[i].isZero(0.0)) out.push_back(fused_[i]);
+  }
 }
 
 void ScanFusion::clear() {
   fused_.clear();
   rank_.clear();
   too_close_dir_.clear();
+  far_ends_.clear();
   obstacles_.clear();
   thinned_ = true;
   oldest_stamp_s_ = std::numeric_limits<double>::quiet_NaN();
@@ -372,16 +388,21 @@ void ScanFusion::thin() {
 
   // Per voxel, the point nearest to the footprint (ties: the earlier point).
   const int voxels = binner_->bin(fused_, voxel_of_point_);
-  nearest_in_voxel_.assign(static_cast<std::size_t>(voxels), -1);
+  // Per voxel and kind (measured, too-close near end): a near end stands for a beam's
+  // direction, not a surface, and must not take a measured surface's place.
+  nearest_in_voxel_.assign(2 * static_cast<std::size_t>(voxels), -1);
+  const auto slot = [this](std::size_t i) {
+    return 2 * static_cast<std::size_t>(voxel_of_point_[i]) + (too_close_dir_[i].isZero(0.0) ? 0 : 1);
+  };
   for (std::size_t i = 0; i < fused_.size(); ++i) {
-    int& nearest = nearest_in_voxel_[static_cast<std::size_t>(voxel_of_point_[i])];
+    int& nearest = nearest_in_voxel_[slot(i)];
     if (nearest < 0 || rank_[i] < rank_[static_cast<std::size_t>(nearest)]) {
       nearest = static_cast<int>(i);
     }
   }
   candidates_.clear();
   for (const int i : nearest_in_voxel_) {
-    candidates_.emplace_back(rank_[static_cast<std::size_t>(i)], i);
+    if (i >= 0) candidates_.emplace_back(rank_[static_cast<std::size_t>(i)], i);
   }
   // Points within near_distance of the footprint all compete, not only one per voxel: there a
   // footprint corner can reach between two points a voxel apart, so they are thinned finer.
@@ -389,8 +410,7 @@ void ScanFusion::thin() {
   const bool fine = settings_.near_distance > 0.0;
   const double near_sq = settings_.near_distance * settings_.near_distance;
   for (std::size_t i = 0; fine && i < fused_.size(); ++i) {
-    if (rank_[i] < near_sq && nearest_in_voxel_[static_cast<std::size_t>(voxel_of_point_[i])] !=
-                                  static_cast<int>(i)) {
+    if (rank_[i] < near_sq && nearest_in_voxel_[slot(i)] != static_cast<int>(i)) {
       candidates_.emplace_back(rank_[i], static_cast<int>(i));
     }
   }
@@ -435,6 +455,7 @@ void ScanFusion::thin() {
                  (p - spaced_[j]).squaredNorm() >= near_spacing_sq;
         continue;
       }
+      if (too_close != (kept_dir.x() != 0.0 || kept_dir.y() != 0.0)) continue;  // other kind
       const double limit = near && near_kept_[j] ? near_spacing_sq : min_distance_sq;
       spaced = (p - spaced_[j]).squaredNorm() >= limit;
     }

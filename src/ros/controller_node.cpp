@@ -432,6 +432,7 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("deadline misses", counters.deadline_misses);
   status.add("shifted-plan periods", counters.shifted_plan_periods);
   status.add("brakes below a floor", counters.brakes_below_floor);
+  status.add("stopping-guard cuts", counters.stopping_guard_periods);
   status.add("last fallback", last_fallback_);
   status.add("non-finite commands replaced", non_finite_commands_);
 }

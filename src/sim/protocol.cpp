@@ -372,6 +372,7 @@ TrialSummary summarize(const PlannedTrial& trial, const TrialResult& result, dou
   s.deadline_misses = result.deadline_misses;
   s.shifted_plan_periods = result.shifted_plan_periods;
   s.brakes_below_floor = result.brakes_below_floor;
+  s.stopping_guard_periods = result.stopping_guard_periods;
   s.final_distance_m = result.final_distance_to_goal;
   s.solve_p50_ms = percentile(result.solve_times_ms, 0.50);
   s.solve_p99_ms = percentile(result.solve_times_ms, 0.99);

@@ -216,6 +216,7 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
       sample.deadline_missed = true;
       if (period.backup == supervisor::Backup::kShiftedPlan) ++r.shifted_plan_periods;
     }
+    if (period.stoppable_fraction < 1.0) ++r.stopping_guard_periods;
     if (period.backup == supervisor::Backup::kObstacleAwareBrake && !period.brake.keeps_floor) {
       ++r.brakes_below_floor;
     }

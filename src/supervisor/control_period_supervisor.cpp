@@ -116,7 +116,8 @@ ControlPeriodSupervisor::ControlPeriodSupervisor(const SupervisorConfig& config,
     : config_(requireValid(config)),
       fusion_(fusionOf(config_)),
       model_(config_.cbmpc.ocp, config_.cbmpc.footprint),
-      brake_(config_.cbmpc) {
+      brake_(config_.cbmpc),
+      stopping_guard_(config_.cbmpc) {
   if (config_.controller == ControllerKind::kCbmpc) {
     cbmpc_ = std::make_unique<CbmpcController>(config_.cbmpc, std::move(solver));
   } else {
@@ -206,6 +207,7 @@ const PeriodResult& ControlPeriodSupervisor::runPeriod(const PeriodInput& in,
   result_.solve_time_s = 0.0;
   result_.work_time_s = 0.0;
   result_.brake = BrakeDecision();
+  result_.stoppable_fraction = 1.0;
   carryKnownPoints();
   ++plan_age_;
 
@@ -335,6 +337,17 @@ void ControlPeriodSupervisor::runController(const PeriodInput& in,
         lost_lidar_guard_->limit(result_.command, braked, result_.decision.lost_lidar);
     if (limited != result_.command) accepted_plan_.clear();  // no longer the plan in force
     result_.command = limited;
+  }
+
+  if (cbmpc_ && result_.backup != Backup::kObstacleAwareBrake) {
+    fusion_.surfacePoints(surface_points_);
+    result_.stoppable_fraction =
+        stopping_guard_.stoppableFraction(surface_points_, result_.command);
+    if (result_.stoppable_fraction < 1.0) {
+      result_.command *= result_.stoppable_fraction;
+      accepted_plan_.clear();  // no longer the plan in force
+      ++counters_.stopping_guard_periods;
+    }
   }
 }
 

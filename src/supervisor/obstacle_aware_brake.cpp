@@ -47,44 +47,56 @@ bool ObstacleAwareBrake::buildProfile(BrakeProfile profile, const Input& u1, con
     }
     return false;
   }
+  if (profile == BrakeProfile::kPerChannel) {
+    return perChannelStop(u1, decel, t, kMaxPeriods, profile_);
+  }
   // Firm: s falls by the scalar's deceleration limit each period (each channel |a_d| =
-  // |u_d| rate <= decel_d). Per channel: each channel at its own limit.
+  // |u_d| rate <= decel_d).
   double scale_rate = HUGE_VAL;
   for (int d = 0; d < 3; ++d) {
     if (u1[d] != 0.0) scale_rate = std::min(scale_rate, decel[d] / std::abs(u1[d]));
   }
   for (int k = 1; k <= kMaxPeriods; ++k) {
-    Input u;
-    if (profile == BrakeProfile::kFirm) {
-      u = std::max(0.0, 1.0 - k * t * scale_rate) * u1;
-    } else {
-      for (int d = 0; d < 3; ++d) {
-        const double speed = std::max(0.0, std::abs(u1[d]) - k * t * decel[d]);
-        u[d] = std::copysign(speed, u1[d]);
-      }
-    }
+    const Input u = std::max(0.0, 1.0 - k * t * scale_rate) * u1;
     profile_.push_back(u);
     if (u.isZero(0.0)) return true;
   }
   return false;
 }
 
-double ObstacleAwareBrake::margin(const PointList& points) const {
+bool perChannelStop(const Input& u1, const Eigen::Vector3d& deceleration, double step_s,
+                    int max_periods, InputSequence& out) {
+  for (int k = 1; k <= max_periods; ++k) {
+    Input u;
+    for (int d = 0; d < 3; ++d) {
+      const double speed = std::max(0.0, std::abs(u1[d]) - k * step_s * deceleration[d]);
+      u[d] = std::copysign(speed, u1[d]);
+    }
+    out.push_back(u);
+    if (u.isZero(0.0)) return true;
+  }
+  return false;
+}
+
+double rolloutMargin(const FootprintCbf& cbf, const InputSequence& commands, double step_s,
+                     const PointList& points, const std::vector<double>& floors,
+                     double stop_below) {
   double worst = std::numeric_limits<double>::infinity();
   if (points.empty()) return worst;
-  const double dt = settings_.ocp.step_s / kSubsteps;
+  const double dt = step_s / kRolloutSubsteps;
   State x = State::Zero();
-  for (const Input& u : profile_) {
-    for (int j = 0; j < kSubsteps; ++j) {
+  for (const Input& u : commands) {
+    for (int j = 0; j < kRolloutSubsteps; ++j) {
       // Zero-order hold: the body velocity u for dt, rotated at the substep's mid heading.
       const double mid = x.z() + 0.5 * dt * u.z();
       const double c = std::cos(mid);
       const double s = std::sin(mid);
       x += dt * State(c * u.x() - s * u.y(), s * u.x() + c * u.y(), u.z());
       for (std::size_t i = 0; i < points.size(); ++i) {
-        const double h = cbf_.barrier(FootprintCbf::bodyFramePoint(x, points[i]));
-        worst = std::min(worst, h - floors_[i]);
+        const double h = cbf.barrier(FootprintCbf::bodyFramePoint(x, points[i]));
+        worst = std::min(worst, h - floors[i]);
       }
+      if (worst < stop_below) return worst;
     }
   }
   return worst;
@@ -110,7 +122,8 @@ BrakeDecision ObstacleAwareBrake::decide(const PointList& points, const Input& p
   for (BrakeProfile p : {BrakeProfile::kGentle, BrakeProfile::kFirm, BrakeProfile::kPerChannel}) {
     const bool stands = buildProfile(p, u1, u2);
     if (profile_.empty()) continue;
-    const double m = stands ? margin(points) : -std::numeric_limits<double>::infinity();
+    const double m = stands ? rolloutMargin(cbf_, profile_, settings_.ocp.step_s, points, floors_)
+                            : -std::numeric_limits<double>::infinity();
     if (m > best.min_margin || !(best.min_margin > -HUGE_VAL)) {
       best.command = profile_.front();
       best.profile = p;

@@ -234,6 +234,27 @@ TEST(ScanFusion, MinusInfinityIsAnObstacleNextToTheSensor) {
   const PointList& obstacles = fusion.obstacles();
   ASSERT_EQ(obstacles.size(), 2u);
   expectPoint(obstacles[0], 0.45, -0.401);  // and it is the nearest one
+  // The stopping guard's surface points: the far end, range_min out (the obstacle is somewhere
+  // between the two ends), and the measured point; not the near end.
+  PointList surface;
+  fusion.surfacePoints(surface);
+  ASSERT_EQ(surface.size(), 2u);
+  expectPoint(surface[0], 0.45, -0.50);
+  expectPoint(surface[1], 3.45, -0.40);
+}
+
+TEST(ScanFusion, ATooCloseNearEndDoesNotHideTheSurfaceBesideIt) {
+  // Front-right sensor: beam 0 (base -y) too close, beam 90 deg (base +x, straight ahead)
+  // 6 cm out: a surface 6 cm ahead of the corner, 0 cm inside the right face's line. The near
+  // end sits 6 cm from it, closer than voxel_size: a near end stands for a beam's direction,
+  // not a surface, so the surface ahead is kept.
+  ScanFusion fusion{FusionSettings()};
+  ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {-kInff, 0.06f}, 0.02, 5.0), kFrontRight),
+            ScanError::kOk);
+  const PointList& obstacles = fusion.obstacles();
+  bool ahead = false;
+  for (const Point2& p : obstacles) ahead = ahead || (std::abs(p.x() - 0.51) < 1e-6 && std::abs(p.y() + 0.40) < 1e-6);
+  EXPECT_TRUE(ahead) << obstacles.size() << " obstacles";
 }
 
 TEST(ScanFusion, MinusInfinityAtRangeMinWhenAskedForTheLiteralReading) {
@@ -243,6 +264,10 @@ TEST(ScanFusion, MinusInfinityAtRangeMinWhenAskedForTheLiteralReading) {
   ASSERT_EQ(fusion.addScan(makeScan(0.0, kPi / 2, {-kInff, 3.0f}, 0.1, 5.0), kFrontRight),
             ScanError::kOk);
   expectPoint(fusion.fused()[0], 0.45, -0.50);
+  PointList surface;
+  fusion.surfacePoints(surface);
+  ASSERT_EQ(surface.size(), 2u);  // the point is its own far end
+  expectPoint(surface[0], 0.45, -0.50);
 }
 
 TEST(ScanFusion, NaNAndPlusInfinityAreDropped) {

@@ -30,6 +30,8 @@ constexpr double kWallAhead = 1.0;   // front face to wall [m]
 
 struct Period {
   double t = 0.0;
+  double clearance = 0.0;  // footprint to wall when the period began [m]
+  double stoppable_fraction = 1.0;
   Input command = Input::Zero();
   PeriodOutcome outcome = PeriodOutcome::kStopped;
   Backup backup = Backup::kNone;
@@ -120,6 +122,8 @@ WallRun driveAtWall(const SupervisorConfig& config, const Fault& fault, double s
     const PeriodResult& r = supervisor.runPeriod(in);
     Period p;
     p.t = t;
+    p.clearance = world.clearance(base.pose(), footprint);
+    p.stoppable_fraction = r.stoppable_fraction;
     p.command = r.command;
     p.outcome = r.outcome;
     p.backup = r.backup;
@@ -374,6 +378,36 @@ TEST(SupervisorAtWall, TheWalkerStopsWhenTheUserLetsGoWhateverTheSolverDoes) {
       EXPECT_LT(p.speed, 1e-3) << "t " << p.t;
     }
   }
+}
+
+TEST(SupervisorAtWall, APlanNoBaseCanFollowIsCutToAStoppableCommand) {
+  // cbf_rate at the safe envelope's top, 1 / T: the rows then let a plan run at the wall until
+  // one step before its margin and stop at once, as the OCP's model can and no base can.
+  // Pushed at 100 N, every command handed out must still be one the base can stop from (held
+  // for a period, then 1 m/s^2) before the wall's margin; the stopping guard cuts the rest,
+  // and the walker never touches.
+  SupervisorConfig config = defaultConfig();
+  const double T = config.cbmpc.ocp.step_s;
+  config.cbmpc.ocp.cbf_rate = 1.0 / T;
+  const double a = config.cbmpc.braking.deceleration.x();
+  const WallRun run = driveAtWall(
+      config, [](double, PeriodInput&, perception::LaserScan&, perception::LaserScan&) {}, 5.0,
+      nullptr, [](double) { return Wrench(100.0, 0.0, 0.0); });
+  expectNoContact(run);
+  EXPECT_GT(run.counters.stopping_guard_periods, 0u);
+  bool cut = false;
+  double peak = 0.0;
+  for (const Period& p : run.periods) {
+    const double v = std::max(0.0, p.command.x());
+    peak = std::max(peak, v);
+    double travel = v * T;
+    for (int k = 1; v - k * T * a > 0.0; ++k) travel += (v - k * T * a) * T;
+    // LiDAR noise (sim/lidar_sim.h: 1 cm sd; the wall's points are its nearest returns).
+    EXPECT_LE(travel, p.clearance - config.cbmpc.ocp.safety_margin + 0.03) << "t " << p.t;
+    cut = cut || p.stoppable_fraction < 1.0;
+  }
+  EXPECT_TRUE(cut);
+  EXPECT_GT(peak, 0.5);  // it did move: the guard slows, it does not freeze
 }
 
 }  // namespace

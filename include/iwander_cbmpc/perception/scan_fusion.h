@@ -15,8 +15,13 @@
 //   +Inf                        no return within range: dropped
 //   -Inf                        "too close to measure": an obstacle nearer than range_min, KEPT,
 //                               placed at min(too_close_range, range_min) (default 1 mm) along
-//                               the beam, thinned by beam angle (too_close_angular_spacing). The usual range_min <= r <= range_max filter drops it
-//                               and with it the nearest obstacle. (Dropped only if range_min > max_range.)
+//                               the beam (its near end), thinned by beam angle
+//                               (too_close_angular_spacing). Its far end, at range_min, is a
+//                               surface point for the stopping guard (surfacePoints()): the
+//                               obstacle is somewhere between, and a corner that only avoids the
+//                               near end can drive into a surface a few cm ahead. The usual
+//                               range_min <= r <= range_max filter drops it and with it the
+//                               nearest obstacle. (Dropped only if range_min > max_range.)
 //   finite, outside [range_min, min(range_max, max_range)]: dropped
 // A malformed scan is rejected whole (never partly used) and counted under its ScanError.
 //
@@ -25,6 +30,9 @@
 // the point nearest to the footprint is kept; then, in order of increasing clearance, a point is
 // kept only if it is at least voxel_size from every point kept before it. Every kept pair is
 // therefore >= voxel_size apart and the point nearest to the footprint is always kept, unmoved.
+// Measured points and too-close near ends are binned and spaced apart only within their own
+// kind: a near end stands for a beam's direction, not a surface, and must not hide the surface
+// measured beside it.
 //
 // Of the thinned points, max_points go to the controller: first up to points_per_side of the
 // nearest ones facing each side of the footprint (the side is the point's argmax face of
@@ -168,7 +176,7 @@ struct FusionCounters {
   std::uint64_t beams = 0;         ///< beams of accepted scans
   std::uint64_t invalid = 0;       ///< NaN beams
   std::uint64_t no_return = 0;     ///< +Inf beams
-  std::uint64_t too_close = 0;     ///< -Inf beams kept as a point at range_min
+  std::uint64_t too_close = 0;     ///< -Inf beams kept (as their near and far ends)
   std::uint64_t out_of_range = 0;  ///< finite beams outside the limits (-Inf: see file comment)
   std::uint64_t self_hits = 0;     ///< points inside a self-hit box
   std::uint64_t points_in = 0;     ///< points that entered thinning
@@ -214,6 +222,11 @@ class ScanFusion {
 
   /// Every point that entered thinning (valid, self hits removed), base frame [m]: for RViz.
   const PointList& fused() const { return fused_; }
+  /// Where a surface is or may be, unthinned, into `out`: the far end of every too-close beam
+  /// (at range_min), then fused() without the too-close near ends. For the stopping guard,
+  /// which must not lose a surface to thinning; the near ends only say which way a corner must
+  /// not move, and the OCP's rows take care of them.
+  void surfacePoints(PointList& out) const;
 
   /// Oldest stamp among the scans accepted since clear() [s]; NaN when there is none. The
   /// obstacle set is as old as its oldest scan.
@@ -255,6 +268,8 @@ class ScanFusion {
   /// zero otherwise; and the same per kept obstacle.
   std::vector<Eigen::Vector2d> too_close_dir_;
   std::vector<Eigen::Vector2d> kept_too_close_dir_;
+  /// The far end (at range_min) of every too-close beam, for surfacePoints() only.
+  PointList far_ends_;
   PointList spaced_;                      ///< every thinned point, nearest first
   std::vector<double> spaced_rank_;       ///< its clearance rank
   std::vector<int> spaced_side_;          ///< its side (argmax face)

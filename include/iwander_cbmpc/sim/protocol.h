@@ -210,6 +210,7 @@ struct TrialSummary {
   int deadline_misses = 0;         ///< TrialResult::deadline_misses
   int shifted_plan_periods = 0;    ///< TrialResult::shifted_plan_periods
   int brakes_below_floor = 0;      ///< TrialResult::brakes_below_floor
+  int stopping_guard_periods = 0;  ///< TrialResult::stopping_guard_periods
   double final_distance_m = 0.0;   ///< walker centre to the goal at the end [m]
   std::string error;               ///< runTrial threw: its message (the rest is then empty)
   // Timing (wall clock, machine dependent):

@@ -80,6 +80,7 @@ struct TrialResult {
   int deadline_misses = 0;        ///< periods whose solve came too late (injected latency)
   int shifted_plan_periods = 0;   ///< of those, periods on the last plan's shifted tail
   int brakes_below_floor = 0;     ///< obstacle-aware brakes that could not keep every floor
+  int stopping_guard_periods = 0; ///< CB-MPC commands the stopping guard scaled down
   double path_length = 0.0;       ///< [m]
   std::vector<double> solve_times_ms;  ///< one per control period (AC: its step time)
   std::vector<WorldPose> trajectory;   ///< one pose per control period

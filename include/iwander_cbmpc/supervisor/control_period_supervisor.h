@@ -18,7 +18,9 @@
 //      row: the user's intention of then is not followed for long), else the obstacle-aware
 //      brake. A controller fallback (solver failure, failed re-check) brakes the same way;
 //   5. degrade: the LostLidarGuard limits the command (the brake stands in for what it cuts);
-//   6. the command, always finite and within the input limits, joins the only command history
+//   6. CB-MPC: the StoppingGuard (stopping_guard.h) scales a plan's or shifted plan's command
+//      down to what the base can still stop from short of every unthinned surface point;
+//   7. the command, always finite and within the input limits, joins the only command history
 //      (u_{-1}, u_{-2}), which the controller is handed every period.
 #pragma once
 
@@ -38,6 +40,7 @@
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/supervisor/obstacle_aware_brake.h"
 #include "iwander_cbmpc/supervisor/solve_latency_injection.h"
+#include "iwander_cbmpc/supervisor/stopping_guard.h"
 
 namespace iwander_cbmpc {
 namespace supervisor {
@@ -140,6 +143,8 @@ struct PeriodResult {
   double work_time_s = 0.0;
   double injected_delay_s = 0.0;   ///< [s]
   double solve_time_s = 0.0;       ///< the controller's own step time, real [s]
+  /// The fraction of the controller's command the stopping guard let through (1: all of it).
+  double stoppable_fraction = 1.0;
   std::array<double, kLidarCount> valid_fraction{};     ///< of each LiDAR's scan; 0 if rejected
   std::array<std::string, kLidarCount> rejection;       ///< "" when accepted
   /// True in the first period that saw this rejection of this scan (log it then).
@@ -154,6 +159,7 @@ struct SupervisorCounters {
   std::uint64_t obstacle_aware_brakes = 0;
   std::uint64_t brakes_below_floor = 0;   ///< brakes that could not keep every floor
   std::uint64_t controller_fallbacks = 0;
+  std::uint64_t stopping_guard_periods = 0;  ///< CB-MPC commands the stopping guard scaled down
   std::uint64_t commands_clamped = 0;     ///< a controller command beyond the limits (never)
 };
 
@@ -199,6 +205,8 @@ class ControlPeriodSupervisor {
   perception::ScanFusion fusion_;
   OcpModel model_;
   ObstacleAwareBrake brake_;
+  StoppingGuard stopping_guard_;
+  PointList surface_points_;     ///< this period's unthinned surface points (the guard's)
   std::optional<SolveLatencyInjection> injection_;
   std::optional<LostLidarGuard> lost_lidar_guard_;
 

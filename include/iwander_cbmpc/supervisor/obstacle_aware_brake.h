@@ -15,6 +15,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <vector>
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/core/settings.h"
@@ -25,6 +27,23 @@ namespace supervisor {
 
 enum class BrakeProfile { kGentle, kFirm, kPerChannel };
 const char* toString(BrakeProfile profile);
+
+/// Substeps per period of the rollouts below (zero-order hold, exact rotation per substep):
+/// finer than the OCP's Euler steps, so a stop accepted here is not one the OCP's
+/// discretisation lets through.
+constexpr int kRolloutSubsteps = 4;
+
+/// min over points i and rollout instants of h_i - floors[i] while the base, from the pose of
+/// now, follows `commands` (one per period of step_s); +inf without points. It returns as soon
+/// as the margin falls below `stop_below` (then the value is only known to be below it).
+double rolloutMargin(const FootprintCbf& cbf, const InputSequence& commands, double step_s,
+                     const PointList& points, const std::vector<double>& floors,
+                     double stop_below = -HUGE_VAL);
+
+/// Each channel of u1 falling at its own deceleration limit until rest, one command per period
+/// from the next period on (at most max_periods); false if it is still moving after them.
+bool perChannelStop(const Input& u1, const Eigen::Vector3d& deceleration, double step_s,
+                    int max_periods, InputSequence& out);
 
 struct BrakeDecision {
   Input command = Input::Zero();   ///< the first command of the chosen stop
@@ -47,15 +66,11 @@ class ObstacleAwareBrake {
 
   /// Longest stop rolled out [periods]; a profile still moving after it counts as not stopping.
   static constexpr int kMaxPeriods = 100;
-  static constexpr int kSubsteps = 4;
 
  private:
   /// Fills profile_ with the commands of `profile` until it stands; false if it does not stand
   /// within kMaxPeriods.
   bool buildProfile(BrakeProfile profile, const Input& u1, const Input& u2);
-  /// min over points and instants of h - floor along profile_.
-  double margin(const PointList& points) const;
-
   CbmpcSettings settings_;
   FootprintCbf cbf_;
   InputSequence profile_;
