@@ -194,7 +194,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < warm_up + iterations; ++k) {
       const auto start = std::chrono::steady_clock::now();
       fusion.surfacePoints(surface);
-      fraction = guard.stoppableFraction(surface, u);
+      fraction = guard.stoppableFraction(surface, u, u);  // the base cruising at u
       const auto stop = std::chrono::steady_clock::now();
       if (k >= warm_up) guard_ms.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
     }

@@ -342,9 +342,11 @@ void ControlPeriodSupervisor::runController(const PeriodInput& in,
   if (cbmpc_ && result_.backup != Backup::kObstacleAwareBrake) {
     fusion_.surfacePoints(surface_points_);
     result_.stoppable_fraction =
-        stopping_guard_.stoppableFraction(surface_points_, result_.command);
+        stopping_guard_.stoppableFraction(surface_points_, velocity, result_.command);
     if (result_.stoppable_fraction < 1.0) {
-      result_.command *= result_.stoppable_fraction;
+      result_.command = result_.command.allFinite()
+                            ? Input(result_.stoppable_fraction * result_.command)
+                            : Input(Input::Zero());
       accepted_plan_.clear();  // no longer the plan in force
       ++counters_.stopping_guard_periods;
     }

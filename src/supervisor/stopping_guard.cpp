@@ -1,45 +1,120 @@
 #include "iwander_cbmpc/supervisor/stopping_guard.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-
-#include "iwander_cbmpc/supervisor/obstacle_aware_brake.h"
 
 namespace iwander_cbmpc {
 namespace supervisor {
 
 namespace {
 
-// Longest stop rolled out [periods]: 1 m/s at the smallest deceleration the envelope allows
-// stands well within it.
-constexpr int kMaxStopPeriods = 100;
-// A margin this far below the floor is the rollout's exact rotation against the OCP's Euler
-// step (second order: 0.6 m x (0.02 rad)^2 / 2 = 0.12 mm at 0.2 rad/s), not an approach [m].
-constexpr double kMarginTolerance = 2e-4;
+// Longest stop rolled out [s]: 1 m/s at the smallest deceleration the envelope allows stands
+// well within it.
+constexpr double kMaxStopS = 10.0;
+// Substeps per period. Within one the base's velocity is linear in time (it ramps at its
+// limits), so the midpoint velocity gives the exact translation.
+constexpr int kSubsteps = 4;
+// Rounding only: a point the walker slides along keeps its h to the last bit or so [m].
+constexpr double kRounding = 1e-9;
+
+// min over t in [0, 1] of max_j (a_j + (b_j - a_j) t): the barrier along a straight substep,
+// whose face values are linear in t. A max of lines is convex; its minimum lies at an end or
+// where two lines cross.
+double minAlongSubstep(const std::array<double, kFaceCount>& a,
+                       const std::array<double, kFaceCount>& b) {
+  const auto at = [&](double t) {
+    double h = -HUGE_VAL;
+    for (int j = 0; j < kFaceCount; ++j) h = std::max(h, a[j] + (b[j] - a[j]) * t);
+    return h;
+  };
+  double best = std::min(at(0.0), at(1.0));
+  for (int j = 0; j < kFaceCount; ++j) {
+    for (int k = j + 1; k < kFaceCount; ++k) {
+      const double slope = (b[j] - a[j]) - (b[k] - a[k]);
+      if (slope == 0.0) continue;
+      const double t = (a[k] - a[j]) / slope;
+      if (t > 0.0 && t < 1.0) best = std::min(best, at(t));
+    }
+  }
+  return best;
+}
 
 }  // namespace
 
 StoppingGuard::StoppingGuard(const CbmpcSettings& settings)
     : settings_(settings),
       cbf_(settings.footprint),
-      corner_radius_(std::hypot(settings.footprint.half_length, settings.footprint.half_width)) {
-  rollout_.reserve(kMaxStopPeriods + 1);
-}
+      corner_radius_(std::hypot(settings.footprint.half_length, settings.footprint.half_width)) {}
 
-double StoppingGuard::reach(const Input& command) const {
-  // How far any point of the footprint can travel while holding the command for a period and
-  // stopping: (planar speed + corner radius x yaw rate) x (T + the longest channel's stop).
+double StoppingGuard::reach(const Input& from, const Input& command) const {
+  // How far any point of the footprint can travel along the rollout: at most the faster of the
+  // two speeds, (planar speed + corner radius x yaw rate), for T plus the longest channel's stop.
   const Eigen::Vector3d& decel = settings_.braking.deceleration;
   double stop_s = 0.0;
-  for (int d = 0; d < 3; ++d) stop_s = std::max(stop_s, std::abs(command[d]) / decel[d]);
-  return (std::hypot(command.x(), command.y()) + corner_radius_ * std::abs(command.z())) *
-         (settings_.ocp.step_s + stop_s);
+  double speed = 0.0;
+  for (const Input& u : {from, command}) {
+    for (int d = 0; d < 3; ++d) stop_s = std::max(stop_s, std::abs(u[d]) / decel[d]);
+    speed = std::max(speed, std::hypot(u.x(), u.y()) + corner_radius_ * std::abs(u.z()));
+  }
+  return speed * (settings_.ocp.step_s + stop_s);
 }
 
-bool StoppingGuard::stoppable(const Input& command) {
-  // Only the points this command's rollout can reach (a point h - reach above its floor cannot
-  // fall below it).
-  const double r = reach(command);
+namespace {
+
+// Mean over [t0, t1] of min(reach, rate t), rate > 0: a channel's change while it ramps at its
+// limit toward a change of `reach` (>= 0).
+double meanRamp(double reach, double rate, double t0, double t1) {
+  const double knee = reach / rate;
+  double area;
+  if (t1 <= knee) {
+    area = 0.5 * rate * (t1 * t1 - t0 * t0);
+  } else if (t0 >= knee) {
+    area = reach * (t1 - t0);
+  } else {
+    area = 0.5 * rate * (knee * knee - t0 * t0) + reach * (t1 - knee);
+  }
+  return area / (t1 - t0);
+}
+
+}  // namespace
+
+void StoppingGuard::buildProfile(const Input& from, const Input& command) {
+  // Mean velocity per substep (exact translation for a velocity linear in time): the first
+  // period ramps each channel from `from` toward `command` at its limit, then each channel
+  // falls to rest at its limit.
+  const double t = settings_.ocp.step_s;
+  const double dt = t / kSubsteps;
+  const Eigen::Vector3d& a = settings_.braking.deceleration;
+  profile_.clear();
+  Input end_of_period;
+  for (int d = 0; d < 3; ++d) {
+    end_of_period[d] = from[d] + std::clamp(command[d] - from[d], -a[d] * t, a[d] * t);
+  }
+  for (int j = 0; j < kSubsteps; ++j) {
+    Input v;
+    for (int d = 0; d < 3; ++d) {
+      const double change = command[d] - from[d];
+      v[d] = from[d] + std::copysign(meanRamp(std::abs(change), a[d], j * dt, (j + 1) * dt), change);
+    }
+    profile_.push_back(v);
+  }
+  for (int j = 0; j * dt < kMaxStopS; ++j) {
+    Input v;
+    bool moving = false;
+    for (int d = 0; d < 3; ++d) {
+      const double speed = std::abs(end_of_period[d]);
+      const double lost = meanRamp(speed, a[d], j * dt, (j + 1) * dt);
+      v[d] = std::copysign(speed - lost, end_of_period[d]);
+      moving = moving || speed - lost > 0.0;
+    }
+    if (!moving) break;
+    profile_.push_back(v);
+  }
+}
+
+bool StoppingGuard::stoppable(const Input& from, const Input& command) {
+  const double r = reach(from, command);
   near_.clear();
   near_floors_.clear();
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
@@ -49,19 +124,36 @@ bool StoppingGuard::stoppable(const Input& command) {
     }
   }
   if (near_.empty()) return true;
-  rollout_.clear();
-  rollout_.push_back(command);
-  if (!perChannelStop(command, settings_.braking.deceleration, settings_.ocp.step_s,
-                      kMaxStopPeriods, rollout_)) {
-    return false;
+  buildProfile(from, command);
+  const double dt = settings_.ocp.step_s / kSubsteps;
+  // Each point's face values at the start of the substep.
+  before_.resize(near_.size());
+  for (std::size_t i = 0; i < near_.size(); ++i) before_[i] = cbf_.faceValues(near_[i]);
+  // The body-frame path of a world point over a substep is straight only without rotation;
+  // with it the chord is off the arc by at most rho (w dt)^2 / 8 (rho: the point's distance
+  // from the centre, at most the corner radius plus the reach).
+  const double rho = corner_radius_ + r;
+  State x = State::Zero();
+  for (const Input& u : profile_) {
+    const double mid = x.z() + 0.5 * dt * u.z();
+    const double c = std::cos(mid);
+    const double s = std::sin(mid);
+    x += dt * State(c * u.x() - s * u.y(), s * u.x() + c * u.y(), u.z());
+    const double bow = rho * (u.z() * dt) * (u.z() * dt) / 8.0;
+    for (std::size_t i = 0; i < near_.size(); ++i) {
+      const std::array<double, kFaceCount> after =
+          cbf_.faceValues(FootprintCbf::bodyFramePoint(x, near_[i]));
+      if (minAlongSubstep(before_[i], after) - bow < near_floors_[i] - kRounding) return false;
+      before_[i] = after;
+    }
   }
-  return rolloutMargin(cbf_, rollout_, settings_.ocp.step_s, near_, near_floors_,
-                       -kMarginTolerance) >= -kMarginTolerance;
+  return true;
 }
 
-double StoppingGuard::stoppableFraction(const PointList& surface_points, const Input& command) {
-  if (!command.allFinite()) return 0.0;
-  const double r = reach(command);
+double StoppingGuard::stoppableFraction(const PointList& surface_points, const Input& velocity,
+                                        const Input& command) {
+  if (!command.allFinite() || !velocity.allFinite()) return 0.0;
+  const double r = reach(velocity, command);
   candidates_.clear();
   candidate_h_.clear();
   candidate_floors_.clear();
@@ -74,12 +166,12 @@ double StoppingGuard::stoppableFraction(const PointList& surface_points, const I
     candidate_h_.push_back(h);
     candidate_floors_.push_back(floor);
   }
-  if (stoppable(command)) return 1.0;
-  double lo = 0.0;  // standing keeps every floor: the rollout never moves
+  if (stoppable(velocity, command)) return 1.0;
+  double lo = 0.0;
   double hi = 1.0;
   for (int i = 0; i < kBisections; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (stoppable(mid * command)) {
+    if (stoppable(velocity, mid * command)) {
       lo = mid;
     } else {
       hi = mid;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/supervisor/stopping_guard.h"
@@ -13,12 +14,10 @@ namespace {
 using namespace iwander_cbmpc;
 using namespace iwander_cbmpc::supervisor;
 
-// Travel of "v for one period, then v - k T a for k = 1, 2, ... until rest", each held for T:
-// straight motion, by hand.
+// Travel of a base cruising at v that holds v for one period and then decelerates at a to
+// rest: straight motion, by hand.
 double stoppingTravel(double v, double step_s, double decel) {
-  double d = v * step_s;
-  for (int k = 1; v - k * step_s * decel > 0.0; ++k) d += (v - k * step_s * decel) * step_s;
-  return d;
+  return v * step_s + v * v / (2.0 * decel);
 }
 
 // A wall straight ahead: points across the front face, `gap` beyond it.
@@ -31,18 +30,25 @@ PointList wallAhead(const CbmpcSettings& s, double gap) {
 }
 
 TEST(StoppingGuard, StoppingTravelByHand) {
-  // 1 m/s, T = 0.1 s, 1 m/s^2: 0.1 + 0.1 (0.9 + 0.8 + ... + 0.1) = 0.55 m.
-  EXPECT_NEAR(stoppingTravel(1.0, 0.1, 1.0), 0.55, 1e-12);
-  EXPECT_NEAR(stoppingTravel(0.5, 0.1, 1.0), 0.05 + 0.1 * (0.4 + 0.3 + 0.2 + 0.1), 1e-12);
+  // 1 m/s, T = 0.1 s, 1 m/s^2: 0.1 + 0.5 = 0.6 m.
+  EXPECT_NEAR(stoppingTravel(1.0, 0.1, 1.0), 0.6, 1e-12);
+  EXPECT_NEAR(stoppingTravel(0.5, 0.1, 1.0), 0.05 + 0.125, 1e-12);
 }
 
 TEST(StoppingGuard, WithoutPointsOrFarFromThemTheCommandPasses) {
   CbmpcSettings s;
   StoppingGuard guard(s);
   const Input u(1.0, 0.0, 0.0);
-  EXPECT_EQ(guard.stoppableFraction({}, u), 1.0);
-  // 0.55 m of travel and the 1 cm margin fit in front of a wall 0.57 m ahead.
-  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.57), u), 1.0);
+  EXPECT_EQ(guard.stoppableFraction({}, u, u), 1.0);
+  // 0.6 m of travel and the 1 cm margin fit in front of a wall 0.62 m ahead.
+  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.62), u, u), 1.0);
+}
+
+// Travel of a base at v0 asked for c (|c - v0| <= a T, straight motion): it ramps to c at a,
+// holds c for the rest of the period, then decelerates at a to rest. By hand.
+double travelFrom(double v0, double c, double step_s, double decel) {
+  const double ramp = std::abs(c - v0) / decel;
+  return 0.5 * (v0 + c) * ramp + c * (step_s - ramp) + c * c / (2.0 * decel);
 }
 
 TEST(StoppingGuard, AWallInsideTheStoppingDistanceScalesTheCommandToTheStoppableSpeed) {
@@ -50,13 +56,19 @@ TEST(StoppingGuard, AWallInsideTheStoppingDistanceScalesTheCommandToTheStoppable
   const double T = s.ocp.step_s;
   const double a = s.braking.deceleration.x();
   StoppingGuard guard(s);
-  for (const double gap : {0.30, 0.15, 0.06}) {
-    const double room = gap - s.ocp.safety_margin;
-    const double f = guard.stoppableFraction(wallAhead(s, gap), Input(1.0, 0.0, 0.0));
-    ASSERT_LT(f, 1.0) << gap;
-    // The fraction stops within the room, and one bisection step more would not.
-    EXPECT_LE(stoppingTravel(f, T, a), room + 2e-4) << gap;
-    EXPECT_GT(stoppingTravel(f + 1.0 / (1 << StoppingGuard::kBisections), T, a), room) << gap;
+  const Input u(1.0, 0.0, 0.0);
+  const double step = 1.0 / (1 << StoppingGuard::kBisections);
+  // (speed now, gap): each too short for the speed the period's ramp toward u would reach.
+  for (const auto& [v0, gap] : {std::pair<double, double>{0.3, 0.12}, {0.5, 0.20}, {0.5, 0.16}}) {
+    {
+      const double room = gap - s.ocp.safety_margin;
+      const double f = guard.stoppableFraction(wallAhead(s, gap), Input(v0, 0.0, 0.0), u);
+      ASSERT_LT(f, 1.0) << v0 << " " << gap;
+      ASSERT_GE(f, v0 - a * T) << v0 << " " << gap;  // within one period's ramp of v0
+      // The fraction stops within the room, and one bisection step more would not.
+      EXPECT_LE(travelFrom(v0, f, T, a), room + 1e-9) << v0 << " " << gap;
+      EXPECT_GT(travelFrom(v0, f + step, T, a), room) << v0 << " " << gap;
+    }
   }
 }
 
@@ -65,33 +77,59 @@ TEST(StoppingGuard, MotionAlongAWallBesideOrAwayFromAPointIsLeftAlone) {
   StoppingGuard guard(s);
   PointList beside;  // 2 cm right of the right face, along the whole footprint and beyond
   for (double x = -1.0; x <= 1.0 + 1e-9; x += 0.05) beside.emplace_back(x, -(s.footprint.half_width + 0.02));
-  EXPECT_EQ(guard.stoppableFraction(beside, Input(1.0, 0.0, 0.0)), 1.0);
-  EXPECT_EQ(guard.stoppableFraction(beside, Input(-1.0, 0.3, 0.0)), 1.0);
-  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.05), Input(-0.8, 0.0, 0.0)), 1.0);
+  const Input along(1.0, 0.0, 0.0), away(-1.0, 0.3, 0.0), back(-0.8, 0.0, 0.0);
+  EXPECT_EQ(guard.stoppableFraction(beside, along, along), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(beside, away, away), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.05), back, back), 1.0);
 }
 
 TEST(StoppingGuard, TurningTheFrontFaceIntoAPointIsScaledToo) {
   // A point 3 cm ahead of the left half of the front face, (hl + 0.03, 0.2). Turning right
-  // (z < 0) moves it, in the body frame, to smaller x: at 0.13 rad it reaches the face, and the
-  // stop from 1.5 rad/s (2 rad/s^2) turns 0.15 + 0.1 (1.3 + 1.1 + ... + 0.1) = 0.64 rad.
-  // Turning left moves it away.
+  // (z < 0) moves it, in the body frame, to smaller x: at 0.13 rad it reaches the face. From
+  // -0.6 rad/s (2 rad/s^2), going on to -1.5 rad/s turns 0.07 + 0.8^2 / 4 = 0.23 rad and more;
+  // asking for 0 turns 0.05 + 0.4^2 / 4 = 0.09 rad. Turning left moves the point away.
   CbmpcSettings s;
   StoppingGuard guard(s);
   const PointList ahead_left{Point2(s.footprint.half_length + 0.03, 0.2)};
-  const double f = guard.stoppableFraction(ahead_left, Input(0.0, 0.0, -1.5));
+  const double f = guard.stoppableFraction(ahead_left, Input(0.0, 0.0, -0.6), Input(0.0, 0.0, -1.5));
   EXPECT_LT(f, 1.0);
   EXPECT_GT(f, 0.0);
-  EXPECT_EQ(guard.stoppableFraction(ahead_left, Input(0.0, 0.0, 1.5)), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(ahead_left, Input(0.0, 0.0, 0.6), Input(0.0, 0.0, 1.5)), 1.0);
 }
 
 TEST(StoppingGuard, APointInsideTheMarginAllowsNoApproachAndANonFiniteCommandNothing) {
   CbmpcSettings s;
   StoppingGuard guard(s);
   const PointList touching = wallAhead(s, 0.004);  // below the 1 cm margin: its floor is 4 mm
-  EXPECT_EQ(guard.stoppableFraction(touching, Input(0.3, 0.0, 0.0)), 0.0);
-  EXPECT_EQ(guard.stoppableFraction(touching, Input(-0.3, 0.0, 0.0)), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(touching, Input::Zero(), Input(0.3, 0.0, 0.0)), 0.0);
+  EXPECT_EQ(guard.stoppableFraction(touching, Input::Zero(), Input(-0.3, 0.0, 0.0)), 1.0);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(guard.stoppableFraction({}, Input(nan, 0.0, 0.0)), 0.0);
+  EXPECT_EQ(guard.stoppableFraction({}, Input::Zero(), Input(nan, 0.0, 0.0)), 0.0);
+  EXPECT_EQ(guard.stoppableFraction({}, Input(nan, 0.0, 0.0), Input::Zero()), 0.0);
+}
+
+TEST(StoppingGuard, ACornerSweptThroughAPointBetweenSubstepsIsCaught) {
+  // A point beside the front-left corner, 5 mm ahead of the front face and 12.5 mm inside the
+  // left face's line: (hl + 0.005, hw - 0.0125), h = 5 mm (its floor). Moving (0.7, -0.7) m/s
+  // the point moves by (-d, +d) in the body frame: at the first substep's end (d = 17.5 mm) h
+  // is 5 mm again (the left face), but halfway (d = 8.75 mm) the corner is past the point,
+  // h = -3.75 mm. Sampled only at the substeps' ends this would pass.
+  CbmpcSettings s;
+  StoppingGuard guard(s);
+  const PointList corner_point{Point2(s.footprint.half_length + 0.005, s.footprint.half_width - 0.0125)};
+  const Input diagonal(0.7, -0.7, 0.0);
+  EXPECT_LT(guard.stoppableFraction(corner_point, diagonal, diagonal), 1.0);
+}
+
+TEST(StoppingGuard, TheBaseAlreadyMovingCountsNotOnlyTheCommand) {
+  // Cruising at 0.8 m/s toward a wall 0.3 m ahead: even a command of 0 leaves the base, at
+  // 1 m/s^2, 0.8 x 0.1 - 0.1^2 / 2 + 0.7^2 / 2 = 0.32 m of travel: nothing keeps the floor.
+  // From rest the same command of 0.8 m/s is fine: the base reaches 0.1 m/s in the period.
+  CbmpcSettings s;
+  StoppingGuard guard(s);
+  const Input u(0.8, 0.0, 0.0);
+  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.30), u, u), 0.0);
+  EXPECT_EQ(guard.stoppableFraction(wallAhead(s, 0.30), Input::Zero(), u), 1.0);
 }
 
 }  // namespace

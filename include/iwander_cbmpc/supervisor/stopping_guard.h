@@ -7,15 +7,23 @@
 // a point 5 cm to its side that the walker would pass: the OCP asked for 0.06 m/s one period
 // before the contact.
 //
-// The guard rolls out "hold s u for one period, then each channel at its deceleration limit to
-// rest" (obstacle_aware_brake.h's rollout) against every surface point of the period, unthinned
-// (perception::ScanFusion::surfacePoints), with the OCP's floors min(h_0, ocp.safety_margin).
-// It hands back the largest s in [0, 1] (1, or a bisection to 1/64) that keeps every floor;
-// s = 0 always does. Scaling keeps the command's direction, so the user's steering survives a
-// slow-down. Points farther than the rollout can reach are skipped, so in free space it costs
-// one reach test per point.
+// The guard rolls out the base from its velocity now: the first period ramps each channel
+// toward s u at its limit (braking.deceleration, the base's acceleration limits in the
+// simulator), then each channel falls to rest at its limit, in 4 substeps per period with the
+// exact mean velocity of each. It checks every surface point of the period, unthinned
+// (perception::ScanFusion::surfacePoints), against the OCP's floor min(h_0, ocp.safety_margin),
+// and between substeps too: the face values are linear along a straight substep, so the
+// barrier's minimum over it is found exactly (rotation bends the path by at most
+// rho (w dt)^2 / 8, subtracted). It hands back s = 1 if that keeps every floor, else the s a
+// bisection to 1/64 finds (only an s it checked; 0 when none keeps them: then the base is
+// already moving toward something faster than it can stop, and the strongest stop it can
+// command is 0).
+// Scaling keeps the command's direction, so the user's steering survives a slow-down. Points
+// farther than the rollout can reach are skipped, so in free space it costs one reach test per
+// point.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
@@ -30,18 +38,22 @@ class StoppingGuard {
   /// `settings` must pass validate() (the supervisor's owner checks it).
   explicit StoppingGuard(const CbmpcSettings& settings);
 
-  /// The largest fraction s of `command` that the base can take and still stop within the
-  /// floors of `surface_points` (base frame, now); 1 when the whole command can.
-  double stoppableFraction(const PointList& surface_points, const Input& command);
+  /// The fraction s of `command` (1, or the largest found by bisection) for which the base,
+  /// moving at `velocity` now (body frame), can take s `command` for a period and still stop
+  /// within the floors of `surface_points` (base frame, now). 0 for a non-finite argument.
+  double stoppableFraction(const PointList& surface_points, const Input& velocity,
+                           const Input& command);
 
   /// Bisection steps below 1 (s is found to 2^-kBisections).
   static constexpr int kBisections = 6;
 
  private:
-  /// How far any point of the footprint can travel along the rollout of `command` [m].
-  double reach(const Input& command) const;
-  /// Whether "command for a period, then the stop" keeps every candidate's floor.
-  bool stoppable(const Input& command);
+  /// How far any point of the footprint can travel along the rollout [m].
+  double reach(const Input& from, const Input& command) const;
+  /// The substeps' mean velocities from `from` with `command` for a period, then the stop.
+  void buildProfile(const Input& from, const Input& command);
+  /// Whether that rollout keeps every candidate's floor, between substeps too.
+  bool stoppable(const Input& from, const Input& command);
 
   CbmpcSettings settings_;
   FootprintCbf cbf_;
@@ -51,7 +63,8 @@ class StoppingGuard {
   std::vector<double> candidate_floors_;
   PointList near_;                  ///< of those, the ones the rollout being tried can reach
   std::vector<double> near_floors_;
-  InputSequence rollout_;
+  std::vector<std::array<double, kFaceCount>> before_;  ///< face values at a substep's start
+  InputSequence profile_;
 };
 
 }  // namespace supervisor
