@@ -126,25 +126,51 @@ bool StoppingGuard::stoppable(const Input& from, const Input& command) {
   if (near_.empty()) return true;
   buildProfile(from, command);
   const double dt = settings_.ocp.step_s / kSubsteps;
-  // Each point's face values at the start of the substep.
-  before_.resize(near_.size());
-  for (std::size_t i = 0; i < near_.size(); ++i) before_[i] = cbf_.faceValues(near_[i]);
   // The body-frame path of a world point over a substep is straight only without rotation;
   // with it the chord is off the arc by at most rho (w dt)^2 / 8 (rho: the point's distance
   // from the centre, at most the corner radius plus the reach).
   const double rho = corner_radius_ + r;
+  // How far a point can still move relative to the body from each substep on (suffix sums):
+  // a point whose barrier stands higher above its floor than that is done.
+  travel_left_.assign(profile_.size() + 1, 0.0);
+  for (std::size_t k = profile_.size(); k-- > 0;) {
+    const Input& u = profile_[k];
+    travel_left_[k] = travel_left_[k + 1] + (std::hypot(u.x(), u.y()) + rho * std::abs(u.z())) * dt;
+  }
+  // Each point's face values at the start of the substep.
+  before_.resize(near_.size());
+  for (std::size_t i = 0; i < near_.size(); ++i) before_[i] = cbf_.faceValues(near_[i]);
   State x = State::Zero();
-  for (const Input& u : profile_) {
+  for (std::size_t k = 0; k < profile_.size() && !near_.empty(); ++k) {
+    const Input& u = profile_[k];
     const double mid = x.z() + 0.5 * dt * u.z();
     const double c = std::cos(mid);
     const double s = std::sin(mid);
     x += dt * State(c * u.x() - s * u.y(), s * u.x() + c * u.y(), u.z());
     const double bow = rho * (u.z() * dt) * (u.z() * dt) / 8.0;
-    for (std::size_t i = 0; i < near_.size(); ++i) {
+    const double step = travel_left_[k] - travel_left_[k + 1];
+    for (std::size_t i = 0; i < near_.size();) {
       const std::array<double, kFaceCount> after =
           cbf_.faceValues(FootprintCbf::bodyFramePoint(x, near_[i]));
-      if (minAlongSubstep(before_[i], after) - bow < near_floors_[i] - kRounding) return false;
+      const double h0 = *std::max_element(before_[i].begin(), before_[i].end());
+      const double h1 = *std::max_element(after.begin(), after.end());
+      const double floor = near_floors_[i] - kRounding;
+      // Between its ends the barrier dips at most by the substep's travel below the lower end.
+      const double low = std::min(h0, h1) - step <= floor + bow ? minAlongSubstep(before_[i], after)
+                                                                : std::min(h0, h1);
+      if (low - bow < floor) return false;
+      if (h1 - travel_left_[k + 1] > floor + bow) {
+        // Out of reach for the rest of the rollout.
+        near_[i] = near_.back();
+        near_floors_[i] = near_floors_.back();
+        before_[i] = before_.back();
+        near_.pop_back();
+        near_floors_.pop_back();
+        before_.pop_back();
+        continue;
+      }
       before_[i] = after;
+      ++i;
     }
   }
   return true;

@@ -65,6 +65,7 @@ class StoppingGuard {
   std::vector<double> near_floors_;
   std::vector<std::array<double, kFaceCount>> before_;  ///< face values at a substep's start
   InputSequence profile_;
+  std::vector<double> travel_left_;  ///< per substep: how far a point can still move [m]
 };
 
 }  // namespace supervisor
