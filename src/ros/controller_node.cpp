@@ -1,5 +1,6 @@
 #include "controller_node.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Twist.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -72,6 +73,7 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("cbmpc/markers", 1);
   cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("cbmpc/fused_cloud", 1);
   slack_pub_ = nh_.advertise<std_msgs::Float64>("cbmpc/max_slack", 1);
+  period_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("cbmpc/period", 10);
   // TCP_NODELAY: with Nagle's algorithm the tail of a 9 kB scan can wait for a delayed ACK
   // (tens of ms); a control loop wants its inputs as soon as they are sent (seen in the
   // simulator's lockstep, where scans arrived 150-400 ms behind the clock on an idle machine).
@@ -353,6 +355,7 @@ void ControllerNode::report(const supervisor::PeriodResult& r) {
 
 void ControllerNode::onControlTick() {
   const auto period_start = SteadyClock::now();
+  const ros::Time period_stamp = ros::Time::now();
   Input command = controlStep(ros::SteadyTime::now(), period_start);
   if (!command.allFinite()) {
     // The supervisor never hands one out; should it, the motors still get none.
@@ -360,6 +363,7 @@ void ControllerNode::onControlTick() {
     command = Input::Zero();
   }
   publishCommand(command);
+  publishPeriod(period_stamp, command);
   if (wrench_received_) {
     // How old the user's push is when the command that answers it leaves: one period at most
     // plus the step's own time.
@@ -385,6 +389,39 @@ void ControllerNode::publishCommand(const Input& command) {
   twist.angular.z = command.z();
   cmd_pub_.publish(twist);
   command_ = command;
+}
+
+void ControllerNode::publishPeriod(const ros::Time& stamp, const Input& command) {
+  // /diagnostics reports once a second; this says, per period and stamped, what the walker
+  // was told and why, for a rosbag of a run and for tests that time the answer to a fault.
+  using diagnostic_msgs::DiagnosticStatus;
+  diagnostic_msgs::DiagnosticArray period;
+  period.header.stamp = stamp;
+  DiagnosticStatus status;
+  status.name = "cbmpc_controller period";
+  status.hardware_id = "iwander_cbmpc";
+  switch (decision_.action) {
+    case SafetyAction::kNormal: status.level = DiagnosticStatus::OK; break;
+    case SafetyAction::kDegrade: status.level = DiagnosticStatus::WARN; break;
+    case SafetyAction::kBrake:
+    case SafetyAction::kStop: status.level = DiagnosticStatus::ERROR; break;
+  }
+  status.message = decision_.reason.empty() ? std::string("normal") : decision_.reason;
+  const auto add = [&status](const std::string& key, const std::string& value) {
+    diagnostic_msgs::KeyValue kv;
+    kv.key = key;
+    kv.value = value;
+    status.values.push_back(kv);
+  };
+  add("safety action", toString(decision_.action));
+  add("outcome", toString(outcome_));
+  add("backup", toString(backup_));
+  std::ostringstream cmd;
+  cmd.precision(6);
+  cmd << command.x() << " " << command.y() << " " << command.z();
+  add("command vx vy wz [m/s m/s rad/s]", cmd.str());
+  period.status.push_back(status);
+  period_pub_.publish(period);
 }
 
 void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrapper& status) {

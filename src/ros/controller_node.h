@@ -38,6 +38,8 @@ class ControllerNode {
   void onScan(int lidar, const ros::MessageEvent<sensor_msgs::LaserScan const>& event);
   void onWrench(const ros::MessageEvent<geometry_msgs::WrenchStamped const>& event);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg);
+  /// Publishes cbmpc/period: what this period decided, stamped with its ROS time.
+  void publishPeriod(const ros::Time& stamp, const Input& command);
   /// One control period: step, publish, diagnostics.
   void onControlTick();
 
@@ -76,6 +78,7 @@ class ControllerNode {
   ros::SteadyTimer control_timer_;      ///< the loop on the robot (steady clock)
   ros::Timer sim_control_timer_;        ///< the loop under /use_sim_time (the simulator's clock)
   ros::Publisher slack_pub_;
+  ros::Publisher period_pub_;  ///< cbmpc/period: each period's action, outcome and command
   diagnostic_updater::Updater diagnostics_;
 
   std::array<sensor_msgs::LaserScan::ConstPtr, kLidarCount> last_scan_;

@@ -17,9 +17,9 @@
 // Without /use_sim_time it runs on the wall clock and speed_up must be 1.
 //
 // Fault injection (rostests test/ros/fault_*.test): ~fault names one fault that starts
-// fault_start_s after the trial start and lasts fault_duration_s; sim/fault_active (Bool,
-// latched) says when. fault_lidar is front_right, rear_left or both. lidar_silent (fault_lidar
-// stops publishing), lidars_silent (both), frozen_stamp (fault_lidar keeps publishing with the
+// fault_start_s after the trial start and lasts fault_duration_s; sim/fault (latched
+// DiagnosticArray, level WARN while active) says when. fault_lidar is front_right, rear_left
+// or both. lidar_silent (fault_lidar stops publishing), lidars_silent (both), frozen_stamp (fault_lidar keeps publishing with the
 // stamp of the fault's start), valid_beams (fault_lidar's beams are spoilt except a
 // fault_valid_fraction of them, evenly spread; fault_invalid_range says with what: nan, zero,
 // negative (-1 m) or beyond_max (range_max + 1 m)),
@@ -32,16 +32,22 @@
 // The simulator's odometry is perfect: the odom frame is the world frame of the world file.
 // Extra topics for tests and tools: sim/ground_truth (Odometry), sim/collisions (Int32, latched
 // count), sim/collision (PointStamped per new contact, where the base stopped), sim/clearance
-// (Float64, exact footprint-to-world distance), sim/world_markers (latched MarkerArray).
+// (Float64, exact footprint-to-world distance), sim/world_markers (latched MarkerArray),
+// sim/command_received (TwistStamped: each cmd_vel as received, stamped with the tick it
+// arrived in). A checker that stamped messages on arrival would measure its own scheduling
+// on a loaded machine; these stamps are exact. The stamps of sim/fault and
+// sim/command_received are simulated time without injected clock jumps (the ROS clock until
+// a clock_jump fault, that plus the jump after it), so they never run backwards.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
-#include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/Int32.h>
 #include <std_msgs/String.h>
@@ -251,8 +257,9 @@ class SimulatorNode {
     collision_pub_ = nh_.advertise<geometry_msgs::PointStamped>("sim/collision", 10);
     summary_pub_ = nh_.advertise<std_msgs::String>("sim/trial_summary", 1, true);
     markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("sim/world_markers", 1, true);
-    fault_pub_ = nh_.advertise<std_msgs::Bool>("sim/fault_active", 1, true);
-    publishFaultActive(false);
+    fault_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("sim/fault", 1, true);
+    command_received_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("sim/command_received", 10);
+    publishFault(false);
     cmd_sub_ = nh_.subscribe("cmd_vel", 1, &SimulatorNode::onCommand, this,
                              ros::TransportHints().tcpNoDelay());
     slack_sub_ = nh_.subscribe("cbmpc/max_slack", 10, &SimulatorNode::onSlack, this);
@@ -322,6 +329,11 @@ class SimulatorNode {
 
   void onCommand(const geometry_msgs::Twist::ConstPtr& m) {
     ++commands_received_;
+    geometry_msgs::TwistStamped received;
+    received.header.stamp = unjumpedNow();
+    received.header.frame_id = "base_link";
+    received.twist = *m;
+    command_received_pub_.publish(received);
     command_ = Input(m->linear.x, m->linear.y, m->angular.z);
     if (!command_.allFinite()) command_.setZero();  // a base never executes NaN
     command_time_ = now_;
@@ -348,7 +360,8 @@ class SimulatorNode {
     const std::string resolved = nh_.resolveName(topic);
     for (const ros::Publisher* pub :
          {&scan_pub_[0], &scan_pub_[1], &wrench_pub_, &odom_pub_, &truth_pub_, &clearance_pub_,
-          &collisions_pub_, &collision_pub_, &summary_pub_, &markers_pub_, &fault_pub_}) {
+          &collisions_pub_, &collision_pub_, &summary_pub_, &markers_pub_, &fault_pub_,
+          &command_received_pub_}) {
       if (pub->getTopic() == resolved) return pub;
     }
     return nullptr;
@@ -482,26 +495,36 @@ class SimulatorNode {
       ROS_WARN_STREAM("simulator: fault '" << params_.fault << "' starts");
       if (params_.fault == "clock_jump") {
         now_ -= ros::Duration(params_.fault_clock_jump_s);
+        clock_jumped_s_ += params_.fault_clock_jump_s;
         trial_start_ -= ros::Duration(params_.fault_clock_jump_s);  // the trial keeps its length
         fault_ends_ = now_ + ros::Duration(params_.fault_duration_s);
         pace_wall_start_ = ros::WallTime::now();  // pace on from here, not catch up 2 s
         pace_sim_start_ = now_;
         phase_ = -1;  // the controller's timer restarts on the jumped clock: find it again
       }
-      publishFaultActive(true);
+      publishFault(true);
     } else if (fault_active_ && now_ >= fault_ends_) {
       fault_active_ = false;
       fault_done_ = true;
       ROS_WARN_STREAM("simulator: fault '" << params_.fault << "' ends");
-      publishFaultActive(false);
+      publishFault(false);
     }
     return fault_active_;
   }
 
-  void publishFaultActive(bool active) {
-    std_msgs::Bool b;
-    b.data = active;
-    fault_pub_.publish(b);
+  /// Simulated time as if no clock jump had been injected: never runs backwards.
+  ros::Time unjumpedNow() const { return now_ + ros::Duration(clock_jumped_s_); }
+
+  void publishFault(bool active) {
+    diagnostic_msgs::DiagnosticArray a;
+    a.header.stamp = unjumpedNow();
+    diagnostic_msgs::DiagnosticStatus s;
+    s.name = "simulator: injected fault";
+    s.hardware_id = params_.fault;
+    s.level = active ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+    s.message = active ? "active" : "inactive";
+    a.status.push_back(s);
+    fault_pub_.publish(a);
   }
 
   void publishCollisionCount() {
@@ -553,6 +576,7 @@ class SimulatorNode {
   ros::Publisher summary_pub_;
   ros::Publisher markers_pub_;
   ros::Publisher fault_pub_;
+  ros::Publisher command_received_pub_;
   ros::Subscriber cmd_sub_;
   ros::Subscriber slack_sub_;
   tf2_ros::TransformBroadcaster tf_;
@@ -572,6 +596,7 @@ class SimulatorNode {
   ros::Time pace_sim_start_;
   bool fault_active_ = false;
   bool fault_done_ = false;
+  double clock_jumped_s_ = 0.0;  // injected clock jumps so far (added back by unjumpedNow)
   ros::Time fault_began_;
   ros::Time fault_ends_;
 };

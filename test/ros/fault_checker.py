@@ -2,13 +2,15 @@
 """Checks the walker's answer to one injected fault, through the whole ROS stack.
 
 The simulator (cbmpc_simulator_node, ~fault...) injects the fault into what the drivers would
-publish and says on sim/fault_active when it starts and ends. This node records every cmd_vel
-and every /diagnostics status of the controller, then checks, from the test file's <param>s:
+publish and says on sim/fault when it starts and ends. This node records every command the
+simulator received (sim/command_received) and every /diagnostics status of the controller,
+then checks, from the test file's <param>s:
 
   expect_action      the safety action /diagnostics must report during the fault
                      ("degrade", "brake", "normal" for a fault that must not matter, or
                      "brake_or_normal" for a 50 ms spike the 10 Hz loop may not sample)
-  max_time_to_act    [s] from the fault's start to the first command that slows down
+  max_time_to_act    [s] from the fault's start to the first period that takes the expected
+                     action (cbmpc/period); its command must be no faster than the one before
                      (not checked for "normal")
   braking            bool: the walker must come to rest during the fault, decelerating and
                      jerking within the braking limits below
@@ -36,9 +38,8 @@ import unittest
 
 import rospy
 import rostest
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist
-from std_msgs.msg import Bool
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import TwistStamped
 
 PERIOD = 0.1  # the controller's period T [s]
 
@@ -48,9 +49,12 @@ def planar(c):
 
 
 class FaultChecker(unittest.TestCase):
-    """Events are kept in arrival order on a monotonic simulated time: each event advances it
-    by the simulated time since the previous event, never backwards, so a clock that jumps
-    back (one of the faults) neither reorders nor shortens the windows."""
+    """Commands and the fault's start and end carry the simulator's stamps (the tick a
+    command arrived in; simulated time without injected clock jumps), so the time to act is
+    exact however late this process runs. /diagnostics reports are stamped on arrival on the
+    same timeline: each advances it by the simulated time since the previous report, never
+    backwards, so a clock that jumps back (one of the faults) neither reorders nor shortens
+    the windows; they are only read with a one-second margin."""
 
     def setUp(self):
         self.lock = threading.Lock()
@@ -59,21 +63,26 @@ class FaultChecker(unittest.TestCase):
         self.commands = []  # (monotonic sim time, vx, vy, wz)
         self.actions = []   # (monotonic sim time, action, reason)
         self.fault = []     # (monotonic sim time, active)
-        rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=100)
+        self.periods = []   # (period stamp, safety action) from cbmpc/period
+        rospy.Subscriber("sim/command_received", TwistStamped, self.on_cmd, queue_size=100)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=100)
-        rospy.Subscriber("sim/fault_active", Bool, self.on_fault, queue_size=10)
+        rospy.Subscriber("sim/fault", DiagnosticArray, self.on_fault, queue_size=10)
+        rospy.Subscriber("cbmpc/period", DiagnosticArray, self.on_period, queue_size=100)
 
     def now(self):
-        """Monotonic simulated time [s]; call with the lock held."""
+        """Monotonic simulated time of arrival [s]; call with the lock held."""
         t = rospy.get_time()
-        if self.last_sim is not None:
+        if self.last_sim is None:
+            self.mono = t
+        else:
             self.mono += max(0.0, t - self.last_sim)
         self.last_sim = t
         return self.mono
 
     def on_cmd(self, m):
         with self.lock:
-            self.commands.append((self.now(), m.linear.x, m.linear.y, m.angular.z))
+            self.commands.append((m.header.stamp.to_sec(), m.twist.linear.x, m.twist.linear.y,
+                                  m.twist.angular.z))
 
     def on_diagnostics(self, msg):
         for status in msg.status:
@@ -84,9 +93,15 @@ class FaultChecker(unittest.TestCase):
                                          values.get("worst action since last report", ""),
                                          values.get("worst action reason", status.message)))
 
+    def on_period(self, m):
+        values = {kv.key: kv.value for kv in m.status[0].values}
+        with self.lock:
+            self.periods.append((m.header.stamp.to_sec(), values.get("safety action", "")))
+
     def on_fault(self, m):
         with self.lock:
-            self.fault.append((self.now(), m.data))
+            self.fault.append((m.header.stamp.to_sec(),
+                               m.status[0].level != DiagnosticStatus.OK))
 
     def test_fault(self):
         expect = rospy.get_param("~expect_action")
@@ -159,31 +174,36 @@ class FaultChecker(unittest.TestCase):
             self.assertLessEqual(peak, speed_before + max_rise,
                                  "the fault sped the walker up: %.3f -> %.3f" % (speed_before, peak))
 
+        # The controller's answer is timed by its own per-period record (cbmpc/period, stamped
+        # with the period's time, as are the simulator's stamps of the commands it received):
+        # the first period of the fault that took the expected action. Read off the commands
+        # alone, a chance dip of a cruise command (a few mm/s) would look like braking, and a
+        # walker still accelerating brakes from above its speed before the fault.
+        braking = rospy.get_param("~braking", False)
+        with self.lock:
+            periods = list(self.periods)
+        acted = next((t for t, a in periods if t_start < t <= t_end and a == expect), None)
         braking_run = None
-        if rospy.get_param("~braking", False):
-            # The braking profile (core/braking.h) lowers the planar speed at every period until
-            # rest. Its first command is the first of the strictly falling run of commands that
-            # ends at rest: a command that dips by chance before it (the optimiser's commands
-            # vary by a few cm/s at cruise) is not braking, and would fake both an earlier
-            # action and a jerk the profile never made.
-            rest = next((k for k, c in enumerate(during) if planar(c) < 1e-6 and
-                         abs(c[3]) < 1e-6), None)
-            self.assertIsNotNone(rest, "did not come to rest during the fault")
-            first = rest
-            while first > 0 and planar(during[first - 1]) > planar(during[first]) + 1e-4:
-                first -= 1
-            braking_run = (first, rest)
-
         if expect in ("degrade", "brake"):
-            if braking_run is not None:
-                slowed = during[braking_run[0]:]
-            else:
-                slowed = [c for c in during if planar(c) < speed_before - 1e-3]
-            self.assertTrue(slowed, "no command slowed down during the fault")
-            time_to_act = slowed[0][0] - t_start
-            rospy.loginfo("fault: time to act %.3f s (limit %.3f s)", time_to_act,
-                          rospy.get_param("~max_time_to_act"))
+            self.assertIsNotNone(acted, "no period took the action %s during the fault" % expect)
+            first = next((k for k, c in enumerate(during) if abs(c[0] - acted) < 1e-3), None)
+            self.assertIsNotNone(first, "no command received for the period at %.3f s" %
+                                 (acted - t_start))
+            previous = during[first - 1] if first > 0 else before[-1]
+            self.assertLessEqual(planar(during[first]), planar(previous) + 1e-4,
+                                 "the first %s command was faster than the one before" % expect)
+            time_to_act = acted - t_start
+            rospy.loginfo("fault: time to act %.3f s (limit %.3f s); commands from the last "
+                          "before the fault [(t - start, vx, vy, wz)] %s", time_to_act,
+                          rospy.get_param("~max_time_to_act"),
+                          [tuple(round(v, 4) for v in (c[0] - t_start,) + c[1:])
+                           for c in [before[-1]] + during[:first + 2]])
             self.assertLessEqual(time_to_act, rospy.get_param("~max_time_to_act"))
+            if braking:
+                rest = next((k for k in range(first, len(during))
+                             if planar(during[k]) < 1e-6 and abs(during[k][3]) < 1e-6), None)
+                self.assertIsNotNone(rest, "did not come to rest during the fault")
+                braking_run = (first, rest)
 
         if braking_run is not None:
             # One command per period, checked per channel like the profile, with a small
