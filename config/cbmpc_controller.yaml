@@ -35,10 +35,11 @@ lidar_rear_left_frame: lidar_rear_left
 #   corner_face_margin: 0.02      # the smaller face needs floor + this [m] (not in the paper)
 #   effort_term: reference_deviation  # R on u - u_ref (the walker is its admittance model); absolute: on u (Eq. 3 literally)
 #   jerk_term: reference_deviation    # K on d2(u - u_ref)/dt2 (no lag behind the model); absolute: on d2u/dt2
+#   yaw_band: 0.0002              # yaw rate between 0 and the reference's, +- this [rad/s]; negative: free (the paper)
 # solver:
 #   max_solve_time_s: 0.05        # budget per step [s]; the last feasible plan or braking beyond
 #   feasibility_tolerance: 1.0e-6 # exact re-check of every CBF row [m/s]
-#   max_outer_iterations: 12      # working-set updates per step
+#   max_outer_iterations: 16      # working-set updates per step
 # braking:
 #   deceleration: [1.0, 1.0, 2.0] # fallback limits [m/s^2, m/s^2, rad/s^2]
 #   jerk: [4.0, 4.0, 8.0]         # [m/s^3, m/s^3, rad/s^3]

@@ -128,7 +128,7 @@ typedef struct cbmpc_settings {
   double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */
   double relative_cost_tolerance;   /**< SLSQP ftol_rel, > 0 (5e-8) */
   int max_inner_iterations;         /**< SLSQP evaluations per run, 1..100000 (200) */
-  int max_outer_iterations;         /**< working-set updates per step, 1..1000 (12) */
+  int max_outer_iterations;         /**< working-set updates per step, 1..1000 (16) */
   double max_solve_time;            /**< budget per step [s], > 0 (0.05) */
   double working_set_margin;        /**< first working set: rows below this [m/s], >= 0 (0.05) */
   double bound_activation_ratio;    /**< bounds enter above this fraction, (0, 1] (0.95) */

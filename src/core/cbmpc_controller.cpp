@@ -60,6 +60,7 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   const std::size_t max_points = static_cast<std::size_t>(settings_.ocp.max_obstacles);
   data_.reference.reserve(n + 1);
   data_.reference_inputs.reserve(n);
+  data_.yaw_rate_reference.reserve(n);
   reference_velocities_.reserve(n);
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
@@ -164,6 +165,9 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     } else {
       data_.reference_inputs.clear();
     }
+    data_.yaw_band = settings_.ocp.yaw_band;
+    data_.yaw_rate_reference.resize(n);
+    for (int k = 0; k < n; ++k) data_.yaw_rate_reference[k] = reference_velocities_[k].z();
     // Every point is kept at the safety margin; one already closer (or inside the footprint)
     // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
@@ -226,6 +230,22 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
       invalid = true;
     }
   }
+  if (!invalid && std::isnan(data.yaw_band)) {
+    setMessage("yaw_band is NaN");
+    invalid = true;
+  }
+  if (!invalid && data.yaw_band >= 0.0 &&
+      static_cast<int>(data.yaw_rate_reference.size()) != n) {
+    setMessage("yaw_band >= 0 needs N = %d yaw_rate_reference values", n);
+    invalid = true;
+  }
+  for (std::size_t k = 0; !invalid && data.yaw_band >= 0.0 && k < data.yaw_rate_reference.size();
+       ++k) {
+    if (!std::isfinite(data.yaw_rate_reference[k])) {
+      setMessage("yaw_rate_reference %zu is not finite", k);
+      invalid = true;
+    }
+  }
   if (!invalid && !(data.previous_input.allFinite() && data.previous_input2.allFinite())) {
     setMessage("previous inputs are not finite");
     invalid = true;
@@ -270,10 +290,14 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
     return;
   }
   // SLSQP's iterates can end a rounding step outside the box (1.0000000000000024 m/s against
-  // a 1 m/s limit, found by the C API's property test): the plan is clamped onto the input
-  // limits before it is checked, so what is checked is what is commanded.
-  const Input& limit = settings_.ocp.input_limit;
-  for (Input& u : solution_.inputs) u = u.cwiseMax(-limit).cwiseMin(limit);
+  // a 1 m/s limit, found by the C API's property test): the plan is clamped onto its input
+  // box before it is checked, so what is checked is what is commanded.
+  for (int k = 0; k < static_cast<int>(solution_.inputs.size()); ++k) {
+    Input lower;
+    Input upper;
+    model_.inputBounds(data_, k, lower, upper);
+    solution_.inputs[k] = solution_.inputs[k].cwiseMax(lower).cwiseMin(upper);
+  }
   // Never trust the solver's own verdict: roll out and check every exact row here.
   Rollout& rollout = solution_.rollout;
   model_.computeRollout(solution_.inputs, rollout);

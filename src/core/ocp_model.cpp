@@ -1,5 +1,6 @@
 #include "iwander_cbmpc/core/ocp_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -181,9 +182,12 @@ double OcpModel::maxViolation(const OcpData& data, const InputSequence& u,
     if (!std::isfinite(s)) return inf;
   }
   double worst = 0.0;
+  Input lower;
+  Input upper;
   for (int k = 0; k < horizon_; ++k) {
+    inputBounds(data, k, lower, upper);
     for (int d = 0; d < 3; ++d) {
-      worst = std::max(worst, std::abs(u[k][d]) - ocp_.input_limit[d]);
+      worst = std::max({worst, u[k][d] - upper[d], lower[d] - u[k][d]});
     }
     const double s = slack.empty() ? 0.0 : slack[k];
     worst = std::max(worst, -s);
@@ -195,6 +199,18 @@ double OcpModel::maxViolation(const OcpData& data, const InputSequence& u,
   }
   // NaN anywhere must never read as "feasible".
   return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
+}
+
+void OcpModel::inputBounds(const OcpData& data, int k, Input& lower, Input& upper) const {
+  upper = ocp_.input_limit;
+  lower = -ocp_.input_limit;
+  if (data.yaw_band >= 0.0 && static_cast<std::size_t>(k) < data.yaw_rate_reference.size()) {
+    // The walker may turn with the user, slower than the user asks, or not at all; beyond the
+    // band never against the user's turn or faster than it.
+    const double reference = data.yaw_rate_reference[static_cast<std::size_t>(k)];
+    upper.z() = std::min(upper.z(), std::max(0.0, reference) + data.yaw_band);
+    lower.z() = std::max(lower.z(), std::min(0.0, reference) - data.yaw_band);
+  }
 }
 
 }  // namespace iwander_cbmpc

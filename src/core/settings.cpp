@@ -104,6 +104,9 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
           "must be 0 (largest_value) or 1 (largest_row)");
   }
   c.nonNegative("ocp.corner_face_margin", ocp.corner_face_margin, "[m]");
+  if (!std::isfinite(ocp.yaw_band)) {
+    c.add("ocp.yaw_band", ocp.yaw_band, "must be finite (negative: no yaw band) [rad/s]");
+  }
   for (const auto& [key, term] : {std::pair<const char*, InputPenalty>{"ocp.effort_term",
                                                                        ocp.effort_term},
                                    {"ocp.jerk_term", ocp.jerk_term}}) {

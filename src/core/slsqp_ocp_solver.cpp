@@ -76,7 +76,7 @@ constexpr double kVertexHeadingWindow = 0.05;
 struct BoundRow {
   int k;
   int channel;
-  double sign;  // +1: u <= u_max, -1: -u <= u_max
+  double sign;  // +1: u <= upper, -1: -u <= -lower (OcpModel::inputBounds)
 };
 
 // Convex hull vertices (Andrew's monotone chain, collinear points dropped) of pts[idx].
@@ -199,8 +199,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     // Warm start, clipped into the input box (SLSQP may start infeasible, but not outside the
     // region where the bounds were left out of the working set).
     for (int k = 0; k < n_; ++k) {
-      inputs_[k] = warm[k].cwiseMax(-model_.settings().input_limit)
-                       .cwiseMin(model_.settings().input_limit);
+      inputs_[k] = clipToBounds(k, warm[k]);
       if (!inputs_[k].allFinite()) inputs_[k].setZero();
     }
     std::fill(slack_.begin(), slack_.end(), 0.0);
@@ -364,9 +363,8 @@ class SlsqpOcpSolver final : public OcpSolver {
       }
       ++i;
     }
-    const Eigen::Vector3d& limit = self->model_.settings().input_limit;
     for (const BoundRow& b : self->bound_rows_) {
-      result[i] = b.sign * self->inputs_[b.k][b.channel] - limit[b.channel];
+      result[i] = b.sign * self->inputs_[b.k][b.channel] - self->boundOf(b);
       if (grad) {
         double* g = grad + static_cast<std::size_t>(i) * nx;
         std::fill(g, g + nx, 0.0);
@@ -414,15 +412,43 @@ class SlsqpOcpSolver final : public OcpSolver {
     return false;
   }
 
-  // Adds the bound rows of step k whose input is near its limit; true if one was added.
+  // The right-hand side of bound row b: sign u <= boundOf(b).
+  double boundOf(const BoundRow& b) const {
+    Input lower;
+    Input upper;
+    model_.inputBounds(*data_, b.k, lower, upper);
+    return b.sign > 0.0 ? upper[b.channel] : -lower[b.channel];
+  }
+
+  Input clipToBounds(int k, const Input& u) const {
+    Input lower;
+    Input upper;
+    model_.inputBounds(*data_, k, lower, upper);
+    return u.cwiseMax(lower).cwiseMin(upper);
+  }
+
+  // True if u_k is outside its box by more than tol.
+  bool outsideBounds(int k, double tol) const {
+    Input lower;
+    Input upper;
+    model_.inputBounds(*data_, k, lower, upper);
+    return ((inputs_[k] - upper).array() > tol).any() || ((lower - inputs_[k]).array() > tol).any();
+  }
+
+  // Adds the bound rows of step k whose input is near its bound (within the share
+  // 1 - bound_activation_ratio of the input limit); true if one was added.
   bool addNearBounds(int k) {
     bool added = false;
     const Eigen::Vector3d& limit = model_.settings().input_limit;
+    Input lower;
+    Input upper;
+    model_.inputBounds(*data_, k, lower, upper);
+    const double reach = 1.0 - settings_.bound_activation_ratio;
     for (int d = 0; d < 3; ++d) {
       const double u = inputs_[k][d];
-      if (std::abs(u) > settings_.bound_activation_ratio * limit[d]) {
-        const double sign = u > 0.0 ? 1.0 : -1.0;
-        if (!hasBound(k, d, sign)) {
+      for (const double sign : {1.0, -1.0}) {
+        const double bound = sign > 0.0 ? upper[d] : -lower[d];
+        if (sign * u > bound - reach * limit[d] && !hasBound(k, d, sign)) {
           bound_rows_.push_back({k, d, sign});
           added = true;
         }
@@ -638,10 +664,7 @@ class SlsqpOcpSolver final : public OcpSolver {
         }
       }
       for (int k = 0; k < n_; ++k) {
-        const Eigen::Vector3d& limit = model_.settings().input_limit;
-        for (int d = 0; d < 3; ++d) {
-          if (std::abs(inputs_[k][d]) > limit[d] + check_tol) changed |= addNearBounds(k);
-        }
+        if (outsideBounds(k, check_tol)) changed |= addNearBounds(k);
       }
       if (changed) {
         // SLSQP runs again anyway: bring every working row whose face went stale up to the
@@ -708,9 +731,8 @@ class SlsqpOcpSolver final : public OcpSolver {
     for (unsigned j = 0; j < nx; ++j) x_[j] += d[j];
     last_nx_ = 0;
     decode(nx, x_.data());
-    const Eigen::Vector3d& limit = model_.settings().input_limit;
     for (int k = 0; k < n_; ++k) {
-      inputs_[k] = inputs_[k].cwiseMax(-limit).cwiseMin(limit);
+      inputs_[k] = clipToBounds(k, inputs_[k]);
       addNearBounds(k);
     }
     model_.computeRollout(inputs_, rollout_);

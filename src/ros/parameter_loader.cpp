@@ -175,6 +175,7 @@ std::vector<Entry> table() {
                         [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.effort_term; }),
       inputPenaltyEntry("ocp/jerk_term",
                         [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.jerk_term; }),
+      doubleEntry("ocp/yaw_band", [](NodeConfig& c) -> double& { return c.cbmpc.ocp.yaw_band; }),
       doubleEntry("solver/max_solve_time_s",
                   [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
       doubleEntry("solver/feasibility_tolerance",

@@ -143,7 +143,7 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_scalar("feasibility_tolerance", s->feasibility_tolerance, 1e-6) ||
          check_scalar("relative_cost_tolerance", s->relative_cost_tolerance, 5e-8) ||
          check_scalar("max_inner_iterations", s->max_inner_iterations, 200) ||
-         check_scalar("max_outer_iterations", s->max_outer_iterations, 12) ||
+         check_scalar("max_outer_iterations", s->max_outer_iterations, 16) ||
          check_scalar("max_solve_time", s->max_solve_time, 0.05) ||
          check_scalar("working_set_margin", s->working_set_margin, 0.05) ||
          check_scalar("bound_activation_ratio", s->bound_activation_ratio, 0.95) ||

@@ -190,7 +190,7 @@ class CtypesTest(unittest.TestCase):
         self.assertEqual(s.max_obstacles, 20)
         self.assertEqual((s.inner_constraint_tolerance, s.feasibility_tolerance,
                           s.relative_cost_tolerance), (1e-8, 1e-6, 5e-8))
-        self.assertEqual((s.max_inner_iterations, s.max_outer_iterations), (200, 12))
+        self.assertEqual((s.max_inner_iterations, s.max_outer_iterations), (200, 16))
         self.assertEqual((s.max_solve_time, s.working_set_margin, s.bound_activation_ratio),
                          (0.05, 0.05, 0.95))
         self.assertEqual(list(s.braking_deceleration), [1.0, 1.0, 2.0])

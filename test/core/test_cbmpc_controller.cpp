@@ -234,6 +234,23 @@ TEST(CbmpcController, RejectsBadInputWithAReason) {
   EXPECT_NE(c.lastResult().message.find("max_obstacles"), std::string::npos);
   EXPECT_EQ(c.lastResult().outcome, StepOutcome::kFallback);
   EXPECT_TRUE(c.lastResult().command.allFinite());
+
+  // solve()'s own problem data: a NaN yaw band, or a band without its N reference yaw rates.
+  OcpData data;
+  data.reference.assign(settings.ocp.horizon_steps + 1, State::Zero());
+  data.yaw_band = nan;
+  EXPECT_EQ(c.solve(data, {}).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("yaw_band"), std::string::npos);
+  data.yaw_band = 0.0;
+  data.yaw_rate_reference.assign(3, 0.0);
+  EXPECT_EQ(c.solve(data, {}).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("yaw_rate_reference"), std::string::npos);
+  data.yaw_rate_reference.assign(settings.ocp.horizon_steps, 0.0);
+  data.yaw_rate_reference[4] = inf;
+  EXPECT_EQ(c.solve(data, {}).reason, FallbackReason::kInvalidInput);
+  EXPECT_NE(c.lastResult().message.find("yaw_rate_reference 4"), std::string::npos);
+  data.yaw_rate_reference[4] = 0.0;
+  EXPECT_NE(c.solve(data, {}).outcome, StepOutcome::kFallback);
 }
 
 TEST(CbmpcController, InvalidSettingsThrow) {
@@ -407,6 +424,7 @@ TEST(CbmpcController, SlidesAlongAWallThatOnlyItsCornerFaces) {
   // motion does not approach that face.
   CbmpcSettings paper = relaxedSettings();
   paper.ocp.row_face = RowFace::kLargestValue;
+  paper.ocp.yaw_band = -1.0;  // the paper's problem: free to turn
   CbmpcController frozen(paper);
   const FootprintCbf cbf(paper.footprint);
   StepInput in = forwardPush(30.0);
@@ -479,6 +497,7 @@ TEST(CbmpcController, ClosedLoopAlongAWallKeepsTheMarginAndMoves) {
   for (RowFace rule : {RowFace::kLargestValue, RowFace::kLargestRow}) {
     CbmpcSettings s = relaxedSettings();
     s.ocp.row_face = rule;
+    if (rule == RowFace::kLargestValue) s.ocp.yaw_band = -1.0;  // the paper's problem
     SCOPED_TRACE(toString(rule));
     const WallRun run = pushAlongTheWall(s, 0.04, Wrench(30.0, 0.0, 0.0));
     EXPECT_GE(run.min_clearance, s.ocp.safety_margin - 1e-3);
@@ -508,3 +527,47 @@ TEST(CbmpcController, TheCornerMarginGivesThePaperFaceBackCloseToAWall) {
 }
 
 }  // namespace
+
+TEST(CbmpcController, NeverTurnsAgainstTheUsersTorque) {
+  // 2 cm from a wall on the left the paper's face holds the wall points beyond the front-left
+  // corner (corner_face_margin), and the optimiser, free to yaw, plans to creep forward by
+  // turning into the wall: against the user, who turns away from it (tau < 0). That skew froze
+  // the walker in gaps 5 cm wider than itself (campaign). With the yaw band every planned yaw
+  // rate lies between 0 and the reference's, widened by ocp.yaw_band (2e-4 rad/s).
+  const CbmpcSettings s = relaxedSettings();
+  const FootprintCbf cbf(s.footprint);
+  PointList world = wallOnTheLeft();
+  for (Point2& p : world) p.y() = s.footprint.half_width + 0.02;
+  StepInput in;
+  in.wrench = Wrench(30.0, 0.0, -0.5);
+  in.velocity = Input(0.1, 0.0, 0.0);
+  in.obstacles = nearestInBodyFrame(cbf, world, State::Zero(), s.ocp.max_obstacles);
+  const auto largest_yaw = [](const StepResult& r) {
+    double most = -std::numeric_limits<double>::infinity();
+    for (const Input& u : r.plan) most = std::max(most, u.z());
+    return most;
+  };
+
+  CbmpcSettings free_yaw = s;
+  free_yaw.ocp.yaw_band = -1.0;
+  CbmpcController unbounded(free_yaw);
+  const StepResult& against = unbounded.step(in);
+  ASSERT_NE(against.outcome, StepOutcome::kFallback) << against.message;
+  EXPECT_GT(largest_yaw(against), 0.01);  // the mechanism: a left turn the user did not ask for
+
+  CbmpcController c(s);
+  const StepResult& r = c.step(in);
+  ASSERT_NE(r.outcome, StepOutcome::kFallback) << r.message;
+  InputSequence velocities;
+  StateTrajectory poses;
+  admittanceReference(s.admittance, in.wrench, in.velocity, s.ocp.step_s, s.ocp.horizon_steps,
+                      poses, &velocities);
+  for (int k = 0; k < s.ocp.horizon_steps; ++k) {
+    const double reference = velocities[static_cast<std::size_t>(k)].z();
+    ASSERT_LT(reference, 0.0);
+    EXPECT_LE(r.plan[k].z(), s.ocp.yaw_band + 1e-7) << "step " << k;
+    EXPECT_GE(r.plan[k].z(), reference - s.ocp.yaw_band - 1e-7) << "step " << k;
+  }
+  EXPECT_LE(r.max_violation, 1e-6);
+  EXPECT_GE(r.min_predicted_barrier, s.ocp.safety_margin - 1e-6);
+}

@@ -609,3 +609,38 @@ TEST(OcpModel, WrongNumberOfInputsIsNeverFeasible) {
   const InputSequence short_plan(model.horizon() - 1, Input::Zero());
   EXPECT_EQ(model.maxViolation(OcpData{}, short_plan, {}, r), kInf);
 }
+
+TEST(OcpModel, YawBandBoundsTheYawRateBetweenZeroAndTheReference) {
+  // Limits (1, 1, 1.5). Band 0.01: reference -0.3 -> [-0.31, 0.01]; +0.2 -> [-0.01, 0.21];
+  // +2 -> [-0.01, 1.5] (the input limit wins); band < 0 -> +-1.5 whatever the reference.
+  const OcpModel model = defaultModel();
+  OcpData data;
+  data.yaw_band = 0.01;
+  data.yaw_rate_reference.assign(model.horizon(), 0.0);
+  data.yaw_rate_reference[0] = -0.3;
+  data.yaw_rate_reference[1] = 0.2;
+  data.yaw_rate_reference[2] = 2.0;
+  Input lower;
+  Input upper;
+  model.inputBounds(data, 0, lower, upper);
+  EXPECT_VEC_NEAR(lower, Input(-1.0, -1.0, -0.31), kTol);
+  EXPECT_VEC_NEAR(upper, Input(1.0, 1.0, 0.01), kTol);
+  model.inputBounds(data, 1, lower, upper);
+  EXPECT_NEAR(lower.z(), -0.01, kTol);
+  EXPECT_NEAR(upper.z(), 0.21, kTol);
+  model.inputBounds(data, 2, lower, upper);
+  EXPECT_NEAR(upper.z(), 1.5, kTol);
+  model.inputBounds(data, 3, lower, upper);  // reference 0: the band alone
+  EXPECT_NEAR(lower.z(), -0.01, kTol);
+  EXPECT_NEAR(upper.z(), 0.01, kTol);
+
+  // The exact check sees the band: turning left at 0.05 against the reference -0.3 at step 0.
+  InputSequence u(model.horizon(), Input::Zero());
+  u[0].z() = 0.05;
+  EXPECT_NEAR(model.maxViolation(data, u, {}, rolloutOf(model, u)), 0.04, kTol);
+  data.yaw_band = -1.0;
+  EXPECT_EQ(model.maxViolation(data, u, {}, rolloutOf(model, u)), 0.0);
+  model.inputBounds(data, 0, lower, upper);
+  EXPECT_NEAR(lower.z(), -1.5, kTol);
+  EXPECT_NEAR(upper.z(), 1.5, kTol);
+}

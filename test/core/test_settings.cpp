@@ -47,12 +47,15 @@ static std::function<T&(CbmpcSettings&)> field(Group CbmpcSettings::*group, T Gr
   return [group, member](CbmpcSettings& s) -> T& { return (s.*group).*member; };
 }
 
-enum class Sign { kPositive, kNonNegative };
+enum class Sign { kPositive, kNonNegative, kAnyFinite };
 
 static void addDouble(std::vector<Mutation>& out, const std::string& key, const DoubleRef& ref,
                       Sign sign, const std::string& where = "") {
-  std::vector<std::pair<std::string, double>> bad = {
-      {"NaN", kNaN}, {"+inf", kInf}, {"-inf", -kInf}, {"-1", -1.0}, {"-1e-9", -1e-9}};
+  std::vector<std::pair<std::string, double>> bad = {{"NaN", kNaN}, {"+inf", kInf}, {"-inf", -kInf}};
+  if (sign != Sign::kAnyFinite) {
+    bad.push_back({"-1", -1.0});
+    bad.push_back({"-1e-9", -1e-9});
+  }
   if (sign == Sign::kPositive) bad.push_back({"0", 0.0});
   for (const auto& [name, value] : bad) {
     const double v = value;
@@ -118,6 +121,7 @@ static std::vector<Mutation> invalidMutations() {
   }
   addDouble(m, "ocp.corner_face_margin", field(&S::ocp, &OcpSettings::corner_face_margin),
             nonneg);
+  addDouble(m, "ocp.yaw_band", field(&S::ocp, &OcpSettings::yaw_band), Sign::kAnyFinite);
   addDouble(m, "solver.inner_constraint_tolerance",
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);
   addDouble(m, "solver.feasibility_tolerance",

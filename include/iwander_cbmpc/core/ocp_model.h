@@ -52,6 +52,12 @@ struct OcpData {
   InputPenalty effort_term = InputPenalty::kAbsolute;
   InputPenalty jerk_term = InputPenalty::kAbsolute;
   InputSequence reference_inputs;
+  /// With yaw_band >= 0, each step's yaw rate u_omega,k lies between 0 and
+  /// yaw_rate_reference[k] (N values: the admittance reference's yaw rate), widened by yaw_band
+  /// on both sides [rad/s], inside +-input_limit. Negative (the default, the paper's and the
+  /// benchmark's problem): only the input limit.
+  double yaw_band = -1.0;
+  std::vector<double> yaw_rate_reference;
 
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
 };
@@ -102,7 +108,10 @@ class OcpModel {
   void rowGradient(const Rollout& rollout, const InputSequence& inputs, int k, const Point2& p,
                    int face, double h_floor, InputSequence& grad) const;
 
-  /// Exact constraint violation of (u, s): the largest of (|u| - u_max)+, (-s)+ and
+  /// The input box of step k: +-input_limit, narrowed for the yaw rate by data.yaw_band.
+  void inputBounds(const OcpData& data, int k, Input& lower, Input& upper) const;
+
+  /// Exact constraint violation of (u, s): the largest of the input box's violation, (-s)+ and
   /// (-(r_{k,i} + s_k))+ with the face of rowFace(). 0 when everything holds.
   double maxViolation(const OcpData& data, const InputSequence& inputs,
                       const std::vector<double>& slack, const Rollout& rollout) const;

@@ -95,6 +95,15 @@ struct OcpSettings {
   /// of u - u_ref, so the walker accelerates with its model instead of lagging it; K still
   /// smooths every deviation the barriers impose (docs/transparency.md).
   InputPenalty jerk_term = InputPenalty::kReferenceDeviation;
+  /// In step(), each yaw rate of the plan lies between 0 and the admittance reference's yaw
+  /// rate at that step, widened by this band on both sides [rad/s]; negative: no such bound.
+  /// Not in the paper. Yaw is the one motion the barriers never need (stopping is always
+  /// safe), and an optimiser free to yaw used it to keep a front corner off a box's end,
+  /// against the user's torque, into a heading at which a gap 5 cm wider than the walker no
+  /// longer fits: it froze there with two opposite corners at the walls (campaign). The
+  /// walker may turn with the user, slower or not at all, never against them beyond the band.
+  /// The solver benchmark's problem has no such bound, as its definition requires.
+  double yaw_band = 2e-4;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.
@@ -111,7 +120,7 @@ struct SolverSettings {
   /// fifth less solve time; 1e-7 loses one more instance.
   double relative_cost_tolerance = 5e-8;
   int max_inner_iterations = 200;   ///< SLSQP iterations per inner solve
-  int max_outer_iterations = 12;    ///< working-set updates per step
+  int max_outer_iterations = 16;    ///< working-set updates per step
   /// Wall-clock budget of one step [s]; well inside the control period T.
   double max_solve_time_s = 0.05;
   /// A CBF row whose value at the warm-start rollout is below this enters the first working
