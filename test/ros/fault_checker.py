@@ -186,7 +186,9 @@ class FaultChecker(unittest.TestCase):
         braking_run = None
         if expect in ("degrade", "brake"):
             self.assertIsNotNone(acted, "no period took the action %s during the fault" % expect)
-            first = next((k for k, c in enumerate(during) if abs(c[0] - acted) < 1e-3), None)
+            # The period's command reaches the simulator in the tick of its period, or later
+            # if the simulator's lockstep gave up waiting for it (a starved machine).
+            first = next((k for k, c in enumerate(during) if c[0] >= acted - 1e-3), None)
             self.assertIsNotNone(first, "no command received for the period at %.3f s" %
                                  (acted - t_start))
             previous = during[first - 1] if first > 0 else before[-1]

@@ -16,7 +16,11 @@ using visualization_msgs::Marker;
 
 const visualization_msgs::MarkerArray& buildFromAStep(ros_node::MarkerBuilder& builder,
                                                       StepResult& keep) {
-  CbmpcController c{CbmpcSettings()};
+  // Timing belongs to the benchmarks: under a sanitizer the 50 ms budget would turn this
+  // solve into a braking fallback, and the markers would show that instead.
+  CbmpcSettings settings;
+  settings.solver.max_solve_time_s = 2.0;
+  CbmpcController c{settings};
   StepInput in;
   in.wrench = Wrench(30.0, 0.0, 2.0);
   for (double y = -0.5; y <= 0.5; y += 0.1) in.obstacles.emplace_back(0.7, y);
