@@ -38,6 +38,7 @@ add_library(iwander_cbmpc_core
   src/core/footprint_cbf.cpp
   src/core/ocp_model.cpp
   src/core/slsqp_ocp_solver.cpp
+  src/core/ocp_record.cpp
   src/core/braking.cpp
   src/core/cbmpc_controller.cpp
   src/core/variable_admittance.cpp
@@ -186,6 +187,10 @@ add_executable(cbmpc_bench_transparency bench/bench_transparency.cpp)
 target_link_libraries(cbmpc_bench_transparency PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_bench_transparency)
 
+add_executable(cbmpc_bench_contact bench/bench_contact.cpp)
+target_link_libraries(cbmpc_bench_contact PRIVATE iwander_cbmpc_sim)
+iwander_warnings(cbmpc_bench_contact)
+
 add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
 target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception iwander_cbmpc_supervisor)
 iwander_warnings(cbmpc_bench_scan_fusion)
@@ -206,7 +211,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol cbmpc_campaign
-  cbmpc_bench_closed_loop cbmpc_bench_scaling
+  cbmpc_bench_closed_loop cbmpc_bench_contact cbmpc_bench_scaling
   cbmpc_bench_scan_fusion cbmpc_bench_transparency
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch
 install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/iwander_cbmpc)

@@ -72,15 +72,13 @@ bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& sa
   return std::fclose(f) == 0;
 }
 
-namespace {
-
 // The user's legs move with the walker: they are self hits, not obstacles (the OCP takes every
 // point as static in the start frame, so a leg on the rear face would forbid turning and
 // backing up). One box around both legs, 2 cm larger than the leg circles.
-perception::FusionSettings fusionFor(const TrialSettings& s, const LegModel& legs) {
+perception::FusionSettings trialFusionSettings(const CbmpcSettings& cbmpc, const LegModel& legs) {
   perception::FusionSettings fusion;
-  fusion.footprint = s.cbmpc.footprint;
-  fusion.max_points = s.cbmpc.ocp.max_obstacles;
+  fusion.footprint = cbmpc.footprint;
+  fusion.max_points = cbmpc.ocp.max_obstacles;
   if (legs.enabled) {
     constexpr double kPad = 0.02;
     const double r = legs.radius + kPad;
@@ -95,6 +93,8 @@ perception::FusionSettings fusionFor(const TrialSettings& s, const LegModel& leg
   }
   return fusion;
 }
+
+namespace {
 
 int guardedFaces(const FootprintCbf& cbf, const PointList& points) {
   int mask = 0;
@@ -129,7 +129,7 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
   config.latency_injection.seed = s.latency_injection.seed * 7919u + s.seed;
   const FootprintCbf cbf(s.cbmpc.footprint);
   const LegModel legs;
-  config.fusion = fusionFor(s, legs);
+  config.fusion = trialFusionSettings(s.cbmpc, legs);
   supervisor::ControlPeriodSupervisor period_supervisor(config);
   LidarSim front(frontRightLidar(), s.seed * 2u + 1u);
   LidarSim rear(rearLeftLidar(), s.seed * 2u + 2u);

@@ -11,6 +11,7 @@
 
 #include "iwander_cbmpc/core/metrics.h"
 #include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/sim/lidar_sim.h"
 #include "iwander_cbmpc/sim/omni_base.h"
 #include "iwander_cbmpc/sim/simulated_user.h"
 #include "iwander_cbmpc/sim/world.h"
@@ -89,6 +90,10 @@ struct TrialResult {
   Point2 goal = Point2::Zero();        ///< where the user was going [m]
   double final_distance_to_goal = 0.0; ///< [m]
 };
+
+/// The fusion settings of a simulated trial: the controller's footprint and point count, and
+/// the user's legs (which move with the walker) as a self-hit box.
+perception::FusionSettings trialFusionSettings(const CbmpcSettings& cbmpc, const LegModel& legs);
 
 /// Throws std::invalid_argument if the world has no goal (or, for a sighted user, no route),
 /// or on invalid settings.
