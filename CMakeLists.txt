@@ -169,6 +169,10 @@ target_compile_definitions(cbmpc_protocol PRIVATE
   IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
 iwander_warnings(cbmpc_protocol)
 
+add_executable(cbmpc_replay_ocp tools/cbmpc_replay_ocp.cpp)
+target_link_libraries(cbmpc_replay_ocp PRIVATE iwander_cbmpc_core)
+iwander_warnings(cbmpc_replay_ocp)
+
 add_executable(cbmpc_campaign tools/cbmpc_campaign.cpp)
 target_link_libraries(cbmpc_campaign PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_campaign)
@@ -211,6 +215,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol cbmpc_campaign
+  cbmpc_replay_ocp
   cbmpc_bench_closed_loop cbmpc_bench_contact cbmpc_bench_scaling
   cbmpc_bench_scan_fusion cbmpc_bench_transparency
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch

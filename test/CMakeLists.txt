@@ -9,7 +9,8 @@ function(iwander_gtest area name library)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
   target_link_libraries(${name} PRIVATE ${library} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
-    IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds")
+    IWANDER_WORLDS_DIR="${PROJECT_SOURCE_DIR}/config/worlds"
+    IWANDER_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   iwander_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
   set_tests_properties(${name} PROPERTIES LABELS "unit;${area}")
@@ -17,7 +18,8 @@ endfunction()
 
 foreach(suite test_kinematics test_footprint_cbf test_admittance_reference test_ocp_model
         test_settings test_braking test_cbmpc_controller test_variable_admittance test_metrics
-        test_input_watchdog test_safe_envelope test_effort_term)
+        test_input_watchdog test_safe_envelope test_effort_term test_ocp_record
+        test_solver_contact)
   iwander_gtest(core ${suite} iwander_cbmpc_core)
 endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.

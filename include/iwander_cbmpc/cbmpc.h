@@ -165,7 +165,8 @@ typedef struct cbmpc_step_info {
   int intrusions;              /**< points inside the footprint at the start */
   double max_violation;        /**< exact constraint violation of the plan [m/s] */
   double cost;                 /**< J of the plan (0 when braking) */
-  double max_multiplier_sum;   /**< certificate: s = 0 is optimal while this <= rho_1 */
+  double max_multiplier_sum;   /**< always 0: no multiplier certificate is computed (the slack
+                                    is used only when the hard problem has no solution) */
   int iterations;              /**< SLSQP objective evaluations */
   int inner_solves;            /**< SLSQP runs (working-set updates) */
   int working_rows;            /**< most CBF rows in one SLSQP run */

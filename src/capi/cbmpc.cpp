@@ -478,7 +478,7 @@ cbmpc_status cbmpc_get_step_info(const cbmpc_controller* c, cbmpc_step_info* inf
     info->intrusions = r.intrusions;
     info->max_violation = r.max_violation;
     info->cost = r.cost;
-    info->max_multiplier_sum = r.max_multiplier_sum;
+    info->max_multiplier_sum = 0.0;
     info->iterations = r.iterations;
     info->inner_solves = r.inner_solves;
     info->working_rows = r.working_rows;

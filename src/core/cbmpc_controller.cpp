@@ -276,7 +276,6 @@ void CbmpcController::solveAndCheck(const InputSequence& warm, const Input& u1,
   result_.iterations = solution_.evaluations;
   result_.inner_solves = solution_.inner_solves;
   result_.working_rows = solution_.max_working_rows;
-  result_.max_multiplier_sum = solution_.max_multiplier_sum;
 
   const int n = settings_.ocp.horizon_steps;
   bool finite = static_cast<int>(solution_.inputs.size()) == n &&

@@ -12,13 +12,18 @@
 //    join and SLSQP runs again.
 // 3. Frozen faces. Inside one run each working row keeps its face, so the inner problem is
 //    smooth. A row whose exact face changed is re-faced only if it matters (it was binding or
-//    is now violated); a row that flips back to a face it had before keeps both faces, which
-//    bounds the cycling.
+//    is now violated), and the same point's later steps that still had the old face take the
+//    new one at once (a point moving round a corner along the plan would otherwise be
+//    re-faced one step per run). A row that flips back to a face it had keeps both faces,
+//    where both separate the point at rest, which bounds the cycling.
 // 4. Input bounds enter the working set only when an input comes near its limit.
-// 5. No slack while the hard problem is feasible: u = 0 always is (every row reduces to
-//    gamma (h_0 - h_floor) >= 0), so the inner problem drops the N slacks. A multiplier estimate
-//    at the solution certifies that s = 0 is optimal for the penalised problem (the summed
-//    multipliers of each step below rho_1); otherwise the slack formulation is solved.
+// 5. No slack while the hard problem has a solution: u = 0 always is feasible (every row
+//    reduces to gamma (h_0 - h_floor) >= 0, and each point's backoff is kept below that), so
+//    the inner problem drops the N slacks, and the slack formulation is solved only when no
+//    exactly feasible hard plan was found at all. The slack relaxes a barrier; the paper's
+//    penalised optimum uses it wherever the summed CBF multipliers of a step exceed rho_1,
+//    which a walker wedged between two nearly opposite rows reaches (1.3e4 against 1e4),
+//    although the hard problem is feasible there.
 // 6. With frozen faces a row is affine in the obstacle point, so among points sharing a face at
 //    a step only the vertices of their convex hull can bind, and of those only the ones that are
 //    extreme for headings near the iterate's; only those enter SLSQP.
@@ -126,6 +131,10 @@ class SlsqpOcpSolver final : public OcpSolver {
     cell_value_.assign(cells, 0.0);
     cell_face_.assign(cells, 0);
     point_violated_.assign(max_points_, 0);
+    point_backoff_.assign(max_points_, 0.0);
+    reface_step_.assign(max_points_, -1);
+    reface_from_.assign(max_points_, 0);
+    reface_to_.assign(max_points_, 0);
     forced_.assign(cells, 0);
     stale_cells_.reserve(cells);
     inputs_.resize(n_);
@@ -143,12 +152,10 @@ class SlsqpOcpSolver final : public OcpSolver {
     model_.computeRollout(zero_inputs_, anchor_rollout_);
     grad_s_.assign(n_, 0.0);
     values_.reserve(max_rows);
-    active_.reserve(max_rows);
     x_grad_.assign(4 * n_, 0.0);
     row_gradient_y_.assign(4 * n_, 0.0);
-    step_sum_.assign(n_, 0.0);
     bounds_scratch_.assign(4 * n_, -HUGE_VAL);
-    certificate_rows_.resize(3 * n_, static_cast<Eigen::Index>(max_rows));
+    qp_rows_.resize(3 * n_, static_cast<Eigen::Index>(max_rows));
     multipliers_.resize(static_cast<Eigen::Index>(max_rows));
     row_norms_.resize(static_cast<Eigen::Index>(max_rows));
     predicted_step_.resize(3 * n_);
@@ -185,7 +192,6 @@ class SlsqpOcpSolver final : public OcpSolver {
     sol.evaluations = 0;
     sol.inner_solves = 0;
     sol.max_working_rows = 0;
-    sol.max_multiplier_sum = 0.0;
     evaluations_ = 0;
 
     const int points = static_cast<int>(data.obstacles.size());
@@ -203,6 +209,7 @@ class SlsqpOcpSolver final : public OcpSolver {
       if (!inputs_[k].allFinite()) inputs_[k].setZero();
     }
     std::fill(slack_.begin(), slack_.end(), 0.0);
+    setPointBackoffs(points);
     initialiseWorkingSet(points);
     anchor_ = inputs_;
     model_.computeRollout(anchor_, anchor_rollout_);
@@ -217,30 +224,33 @@ class SlsqpOcpSolver final : public OcpSolver {
       if (!predictFaces(points)) break;
     }
     bool settled = runWorkingSetLoop(sol, /*with_slack=*/false);
-    if (settled && !checkSlackCertificate(sol)) {
-      // The penalised problem prefers a positive slack somewhere: solve it with the slack.
-      sol.used_slack = true;
-      settled = runWorkingSetLoop(sol, /*with_slack=*/true);
-    }
-    if (!settled && sol.status == SolveStatus::kNumericalFailure && !timeUp()) {
-      // One retry of the hard problem from u = 0, which is feasible by construction.
-      for (auto& u : inputs_) u.setZero();
-      std::fill(slack_.begin(), slack_.end(), 0.0);
-      sol.used_slack = false;
+    if (!settled && sol.status != SolveStatus::kTimeLimit && !timeUp()) {
+      // One retry of the hard problem from u = 0, every row on its face at rest: feasible by
+      // construction (restartAtRest).
+      restartAtRest(points);
       settled = runWorkingSetLoop(sol, /*with_slack=*/false);
     }
     sol.anchor_plan = false;
-    if (settled) {
-      sol.status = SolveStatus::kConverged;
-    } else if (anchor_is_plan_ && (sol.status == SolveStatus::kOuterLimit ||
-                                   sol.status == SolveStatus::kTimeLimit)) {
+    if (!settled && anchor_is_plan_ && (sol.status == SolveStatus::kOuterLimit ||
+                                        sol.status == SolveStatus::kTimeLimit)) {
       // Out of iterations or time: the last plan that passed the exact check (a solved iterate,
-      // or the shifted previous plan) is smooth and safe; better than braking blindly.
+      // or the shifted previous plan) is smooth and safe; better than braking blindly. (After
+      // a numerical failure the solver brakes: that warm start may be the zeros of a dropped
+      // one, an instant stop.)
       inputs_ = anchor_;
       std::fill(slack_.begin(), slack_.end(), 0.0);
-      sol.used_slack = false;
       sol.anchor_plan = true;
       sol.message += "; last exactly feasible plan returned";
+    } else if (!settled && !anchor_is_plan_ && !timeUp()) {
+      // No exactly feasible plan at all: the slack-relaxed problem of the paper, the one
+      // formulation that is feasible whatever the rows say.
+      restartAtRest(points);
+      sol.used_slack = true;
+      settled = runWorkingSetLoop(sol, /*with_slack=*/true);
+    }
+    if (settled) {
+      sol.status = SolveStatus::kConverged;
+      sol.message.clear();
     }
     finish(sol, inputs_);
   }
@@ -348,7 +358,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     for (const CbfRow& row : self->cbf_rows_) {
       const Point2& p = data.obstacles[row.point];
       const double floor = data.floorOf(row.point);
-      result[i] = self->settings_.constraint_backoff -
+      result[i] = self->point_backoff_[row.point] -
                   (self->model_.row(self->rollout_, self->inputs_, row.k, p, row.face, floor) +
                    self->slack_[row.k]);
       if (grad) {
@@ -403,6 +413,35 @@ class SlsqpOcpSolver final : public OcpSolver {
       }
       addNearBounds(k);
     }
+  }
+
+  // SLSQP sees row (k, i) as r >= b_i. At u = 0 every row of point i is gamma (h_0 - h_floor),
+  // so b_i = min(backoff, gamma (h_0 - h_floor) / 2) keeps u = 0 strictly inside every row
+  // SLSQP sees. A point already within the safety margin has h_floor = h_0 and b_i = 0: with
+  // the full backoff its step-0 row would demand moving away from it (dh/dt >= backoff), and
+  // two such points on opposite faces (a walker between two walls) make that demand, and the
+  // whole inner problem, infeasible.
+  void setPointBackoffs(int points) {
+    const double gamma = model_.settings().cbf_rate;
+    for (int i = 0; i < points; ++i) {
+      const double h0 = model_.cbf().barrier(data_->obstacles[i]);
+      const double room = 0.5 * gamma * (h0 - data_->floorOf(i));
+      point_backoff_[i] = std::max(0.0, std::min(settings_.constraint_backoff, room));
+    }
+  }
+
+  // A cell flipping back to a face it had keeps both faces (bounds the cycling), but only the
+  // faces that separate the point from the footprint at rest (h_j(x_0) >= h_floor): a row on a
+  // face the point lies behind demands moving away from it now, and two such demands on
+  // opposite sides make the inner problem infeasible.
+  std::uint8_t keepBothFaces(int i, std::uint8_t mask, std::uint8_t bit) const {
+    const auto h = model_.cbf().faceValues(data_->obstacles[i]);
+    const double floor = data_->floorOf(i);
+    std::uint8_t kept = bit;
+    for (int j = 0; j < kFaceCount; ++j) {
+      if ((mask & (1u << j)) && h[j] >= floor) kept = static_cast<std::uint8_t>(kept | (1u << j));
+    }
+    return kept;
   }
 
   bool hasBound(int k, int channel, double sign) const {
@@ -586,12 +625,10 @@ class SlsqpOcpSolver final : public OcpSolver {
       buildInnerRows(points);
       if (!runInner(sol, with_slack)) return false;
       if (innerViolation(with_slack) > binding_tol) {
-        // SLSQP started outside the new rows and stopped there (NLopt's ftol test can fire on
-        // an infeasible iterate). Restart from u = 0 with every working row re-faced at u = 0,
-        // where each row holds by construction (gamma (h_0 - h_floor) >= 0).
-        for (auto& u : inputs_) u.setZero();
-        std::fill(slack_.begin(), slack_.end(), 0.0);
-        refaceAtRest(points);
+        // SLSQP started outside the new rows and stopped there (NLopt before 2.8, which Debian
+        // 12 ships, takes its ftol test at an infeasible iterate). Restart from u = 0 with
+        // every working row re-faced at rest, where each row holds by construction.
+        restartAtRest(points);
         if (!runInner(sol, with_slack)) return false;
         if (innerViolation(with_slack) > binding_tol) {
           sol.message = "SLSQP ended outside its own constraints, also from u = 0";
@@ -610,6 +647,7 @@ class SlsqpOcpSolver final : public OcpSolver {
       // near-binding rows along, because violations of one point cluster in time and adding
       // them one solve at a time costs a full SLSQP run each.
       std::fill(point_violated_.begin(), point_violated_.end(), 0);
+      std::fill(reface_step_.begin(), reface_step_.end(), -1);
       for (int k = 0; k < n_; ++k) {
         for (int i = 0; i < points; ++i) {
           const Point2& p = data_->obstacles[i];
@@ -655,9 +693,15 @@ class SlsqpOcpSolver final : public OcpSolver {
             }
           }
           if (r < -check_tol || frozen < binding_tol) {
-            mask = (history & bit) ? static_cast<std::uint8_t>(mask | bit) : bit;  // cycling
+            const std::uint8_t before = mask;
+            mask = (history & bit) ? keepBothFaces(i, mask, bit) : bit;  // cycling
             history = static_cast<std::uint8_t>(history | bit);
             changed = true;
+            if (reface_step_[i] < 0) {
+              reface_step_[i] = k;
+              reface_from_[i] = before;
+              reface_to_[i] = mask;
+            }
           } else {
             stale_cells_.push_back(static_cast<int>(cell(k, i)));
           }
@@ -666,6 +710,7 @@ class SlsqpOcpSolver final : public OcpSolver {
       for (int k = 0; k < n_; ++k) {
         if (outsideBounds(k, check_tol)) changed |= addNearBounds(k);
       }
+      propagateRefacing(points);
       if (changed) {
         // SLSQP runs again anyway: bring every working row whose face went stale up to the
         // current plan too, or it flips one run later.
@@ -682,6 +727,30 @@ class SlsqpOcpSolver final : public OcpSolver {
     sol.status = SolveStatus::kOuterLimit;
     sol.message = "working set did not settle within max_outer_iterations";
     return false;
+  }
+
+  // Dual coordinate ascent (Hildreth) on the QP  min 1/2 |d - d0|^2  s.t.  values_[c] + A_c d >= 0
+  // for the first `rows` columns A_c of qp_rows_ (their squared norms in row_norms_),
+  // d = d0 on entry. Each sweep updates every multiplier in turn; it stops after `sweeps` or
+  // when no multiplier moved the step by more than `tol`.
+  void dualCoordinateAscent(Eigen::Index rows, int sweeps, double tol, Eigen::VectorXd& d) {
+    multipliers_.head(rows).setZero();
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
+      double largest = 0.0;
+      for (Eigen::Index c = 0; c < rows; ++c) {
+        if (!(row_norms_[c] > 1e-12)) continue;
+        const double residual = values_[static_cast<std::size_t>(c)] +
+                                qp_rows_.col(c).dot(d);
+        const double updated = std::max(0.0, multipliers_[c] - residual / row_norms_[c]);
+        const double change = updated - multipliers_[c];
+        if (change != 0.0) {
+          d += change * qp_rows_.col(c);
+          multipliers_[c] = updated;
+          largest = std::max(largest, std::abs(change) * row_norms_[c]);
+        }
+      }
+      if (largest < tol) break;
+    }
   }
 
   // One predictor step from inputs_: the QP d = argmin 1/2 |d|^2 + g^T d s.t. r + A d >= 0 over
@@ -705,28 +774,12 @@ class SlsqpOcpSolver final : public OcpSolver {
           model_.row(rollout_, inputs_, row.k, data_->obstacles[row.point], row.face,
                      data_->floorOf(row.point));
       rowGradientInVariables(static_cast<unsigned>(c), nx);  // gradient of c = -r
-      for (unsigned j = 0; j < nx; ++j) certificate_rows_(j, c) = -row_gradient_y_[j];
-      row_norms_[c] = certificate_rows_.col(c).squaredNorm();
+      for (unsigned j = 0; j < nx; ++j) qp_rows_(j, c) = -row_gradient_y_[j];
+      row_norms_[c] = qp_rows_.col(c).squaredNorm();
     }
     Eigen::VectorXd& d = predicted_step_;
     d = -Eigen::Map<const Eigen::VectorXd>(x_grad_.data(), nx);
-    multipliers_.head(rows).setZero();
-    for (int sweep = 0; sweep < kPredictionSweeps; ++sweep) {
-      double largest = 0.0;
-      for (Eigen::Index c = 0; c < rows; ++c) {
-        if (!(row_norms_[c] > 1e-12)) continue;
-        const double residual = values_[static_cast<std::size_t>(c)] +
-                                certificate_rows_.col(c).dot(d);
-        const double updated = std::max(0.0, multipliers_[c] - residual / row_norms_[c]);
-        const double change = updated - multipliers_[c];
-        if (change != 0.0) {
-          d += change * certificate_rows_.col(c);
-          multipliers_[c] = updated;
-          largest = std::max(largest, std::abs(change) * row_norms_[c]);
-        }
-      }
-      if (largest < 1e-6) break;
-    }
+    dualCoordinateAscent(rows, kPredictionSweeps, 1e-6, d);
     if (!d.allFinite()) return false;  // keep the warm start
     for (unsigned j = 0; j < nx; ++j) x_[j] += d[j];
     last_nx_ = 0;
@@ -764,6 +817,34 @@ class SlsqpOcpSolver final : public OcpSolver {
     return changed;
   }
 
+  // A point re-faced at step k moves around the footprint along the plan: at the next run the
+  // plan shifts and the same change shows at step k + 1, one SLSQP run per step (a walker
+  // pressed into a corner re-faced its corner points one step per run for the whole horizon
+  // and never settled). So the later steps whose cells still had the old face take the new one
+  // now.
+  void propagateRefacing(int points) {
+    for (int i = 0; i < points; ++i) {
+      if (reface_step_[i] < 0) continue;
+      for (int k = reface_step_[i] + 1; k < n_; ++k) {
+        std::uint8_t& mask = face_mask_[cell(k, i)];
+        if (mask != reface_from_[i]) continue;
+        mask = reface_to_[i];
+        face_history_[cell(k, i)] = static_cast<std::uint8_t>(face_history_[cell(k, i)] | mask);
+      }
+    }
+  }
+
+  // u = 0, no slack, every working cell on its face at rest and the SLSQP rows rebuilt there:
+  // every row SLSQP then sees holds (gamma (h_0 - h_floor) >= 2 b_i, setPointBackoffs).
+  void restartAtRest(int points) {
+    for (auto& u : inputs_) u.setZero();
+    std::fill(slack_.begin(), slack_.end(), 0.0);
+    model_.computeRollout(inputs_, rollout_);
+    last_nx_ = 0;
+    refaceAtRest(points);
+    buildInnerRows(points);
+  }
+
   // Every working cell takes the face its point has at rest (x_k = 0 for all k). At rest every
   // row is gamma (h_j - h_floor), so both RowFace rules pick the largest face there.
   void refaceAtRest(int points) {
@@ -793,40 +874,6 @@ class SlsqpOcpSolver final : public OcpSolver {
     double worst = 0.0;
     for (unsigned i = 0; i < m; ++i) worst = std::max(worst, values_[i]);
     return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
-  }
-
-  // Estimates the CBF multipliers at the hard solution by least squares on the binding rows,
-  // grad J = sum_i mu_i grad r_i, and checks sum_{i at step k} mu_i <= rho_1 for every k.
-  bool checkSlackCertificate(OcpSolution& sol) {
-    const unsigned nx = static_cast<unsigned>(3 * n_);
-    const unsigned m = static_cast<unsigned>(cbf_rows_.size() + bound_rows_.size());
-    if (m == 0) return true;
-    values_.resize(m);
-    encode(inputs_, slack_, x_.data());
-    last_nx_ = 0;
-    constraints(m, values_.data(), nx, x_.data(), nullptr, this);
-    active_.clear();
-    for (unsigned i = 0; i < m; ++i) {
-      if (values_[i] > -settings_.feasibility_tolerance) active_.push_back(i);
-    }
-    if (active_.empty()) return true;
-    objective(nx, x_.data(), x_grad_.data(), this);
-    const Eigen::Index count = static_cast<Eigen::Index>(active_.size());
-    for (Eigen::Index c = 0; c < count; ++c) {
-      rowGradientInVariables(active_[c], nx);  // gradient of c = -r
-      for (unsigned j = 0; j < nx; ++j) certificate_rows_(j, c) = -row_gradient_y_[j];
-    }
-    const Eigen::Map<const Eigen::VectorXd> grad_j(x_grad_.data(), nx);
-    const Eigen::VectorXd mu =
-        certificate_rows_.leftCols(count).colPivHouseholderQr().solve(grad_j);
-    std::fill(step_sum_.begin(), step_sum_.end(), 0.0);
-    for (Eigen::Index c = 0; c < count; ++c) {
-      if (active_[c] < cbf_rows_.size() && std::isfinite(mu[c])) {
-        step_sum_[cbf_rows_[active_[c]].k] += std::max(mu[c], 0.0);
-      }
-    }
-    sol.max_multiplier_sum = *std::max_element(step_sum_.begin(), step_sum_.end());
-    return sol.max_multiplier_sum <= model_.settings().slack_weight_linear;
   }
 
   // Gradient (in the SLSQP variables, hard formulation) of NLopt row `index` (c = -r) into
@@ -918,16 +965,18 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<double> cell_value_;        // per (k, point): exact row at the last plan
   std::vector<std::uint8_t> cell_face_;   // per (k, point): exact face at the last plan
   std::vector<std::uint8_t> point_violated_;
+  std::vector<double> point_backoff_;  // per point: the backoff of its rows in SLSQP
+  std::vector<int> reface_step_;               // per point: first step re-faced this round, or -1
+  std::vector<std::uint8_t> reface_from_;      // per point: its faces before that
+  std::vector<std::uint8_t> reface_to_;        // per point: its faces after that
   std::vector<std::uint8_t> forced_;  // per (k, point): enters SLSQP whatever the pruning says
   std::vector<int> stale_cells_;  // working cells whose face changed but did not matter
 
   InputSequence zero_inputs_;
   std::vector<double> values_;
   std::vector<double> row_gradient_y_;
-  Eigen::MatrixXd certificate_rows_;  // gradients of the binding rows, one per column
+  Eigen::MatrixXd qp_rows_;        // predictor: gradients of its QP rows, one per column
   std::vector<double> x_grad_;
-  std::vector<unsigned> active_;
-  std::vector<double> step_sum_;
   Eigen::VectorXd multipliers_;    // predictor: dual variables of its QP rows
   Eigen::VectorXd row_norms_;      // predictor: squared norms of its QP row gradients
   Eigen::VectorXd predicted_step_; // predictor: the QP step in the SLSQP variables

@@ -280,9 +280,10 @@ TEST(CbmpcController, PointInsideMayOnlyMoveOutward) {
   EXPECT_LT(backward.command.x(), -1e-3) << "moving away from the point is allowed";
 }
 
-TEST(CbmpcController, CheapSlackIsUsedAndReported) {
-  // With a slack far cheaper than the tracking error, the penalised optimum relaxes a row: the
-  // multiplier certificate must notice and the outcome must say so.
+TEST(CbmpcController, EvenACheapSlackIsNotUsedWhileTheHardProblemIsFeasible) {
+  // With a slack far cheaper than the tracking error the penalised optimum would relax the
+  // wall's rows and let the plan come closer to it. The hard problem is feasible (u = 0 is), so
+  // the plan keeps every row without slack, exactly as with the default weights.
   CbmpcSettings s = relaxedSettings();
   s.ocp.slack_weight_linear = 0.01;
   s.ocp.slack_weight_quadratic = 1.0;
@@ -290,13 +291,11 @@ TEST(CbmpcController, CheapSlackIsUsedAndReported) {
   StepInput in = forwardPush(40.0);
   for (double y = -0.6; y <= 0.6; y += 0.1) in.obstacles.emplace_back(0.55, y);
   const StepResult& r = c.step(in);
-  EXPECT_EQ(r.outcome, StepOutcome::kSolvedWithSlack);
-  EXPECT_GT(r.max_slack, 1e-6);
-  EXPECT_GT(r.max_multiplier_sum, s.ocp.slack_weight_linear);
-  EXPECT_LE(r.max_violation, 1e-6);  // every row holds with its slack
-  // The relaxed rows let the plan come closer to the wall than the hard problem allows.
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved);
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_LE(r.max_violation, 1e-6);
   CbmpcController hard{relaxedSettings()};
-  EXPECT_LT(r.min_predicted_barrier, hard.step(in).min_predicted_barrier - 1e-3);
+  EXPECT_NEAR(r.min_predicted_barrier, hard.step(in).min_predicted_barrier, 1e-6);
 }
 
 TEST(CbmpcController, DefaultSlackStaysZeroAgainstAWall) {
@@ -306,8 +305,7 @@ TEST(CbmpcController, DefaultSlackStaysZeroAgainstAWall) {
   const StepResult& r = c.step(in);
   EXPECT_EQ(r.outcome, StepOutcome::kSolved);
   EXPECT_EQ(r.max_slack, 0.0);
-  EXPECT_GT(r.max_multiplier_sum, 0.0);  // a row binds ...
-  EXPECT_LT(r.max_multiplier_sum, 1e4);  // ... and rho_1 certifies s = 0
+  EXPECT_LT(r.min_predicted_barrier, 0.05);  // the wall's rows bind
 }
 
 }  // namespace

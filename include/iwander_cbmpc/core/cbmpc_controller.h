@@ -66,7 +66,6 @@ struct StepResult {
   int intrusions = 0;              ///< points inside the footprint at the start of the step
   double max_violation = 0.0;      ///< exact CBF/bound violation of the plan
   double cost = 0.0;
-  double max_multiplier_sum = 0.0;
   int iterations = 0;              ///< SLSQP objective evaluations
   int inner_solves = 0;
   int working_rows = 0;

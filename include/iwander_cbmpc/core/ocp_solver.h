@@ -29,16 +29,15 @@ struct OcpSolution {
   std::string message;         ///< why, when status is not kConverged
   double cost = 0.0;           ///< J(u, s)
   double max_violation = 0.0;  ///< exact violation (OcpModel::maxViolation)
-  bool used_slack = false;     ///< the slack formulation was solved
+  /// The slack formulation was solved: only when the hard problem gave no exactly feasible
+  /// plan at all (for static points outside their floors it always has one, u = 0).
+  bool used_slack = false;
   /// Not settled (kOuterLimit, kTimeLimit), but `inputs` is the last plan that passed the exact
   /// check: a solved iterate or the shifted previous plan, never u = 0 put in for want of one.
   bool anchor_plan = false;
   int evaluations = 0;         ///< SLSQP objective evaluations, all inner solves
   int inner_solves = 0;        ///< SLSQP runs (outer working-set iterations)
   int max_working_rows = 0;    ///< most CBF rows handed to one SLSQP run
-  /// Largest over steps of the summed CBF multipliers at the hard solution. The slack is
-  /// zero at the optimum of the slack-relaxed problem iff this is <= rho_1 (exact penalty).
-  double max_multiplier_sum = 0.0;
 };
 
 using SteadyClock = std::chrono::steady_clock;

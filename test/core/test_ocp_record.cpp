@@ -1,0 +1,118 @@
+// OCP records (core/ocp_record.h): what is written is read back bit for bit, and a malformed
+// record is refused with a reason rather than guessed at.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "iwander_cbmpc/core/ocp_record.h"
+
+namespace iwander_cbmpc {
+namespace {
+
+constexpr int kN = 4;
+
+OcpRecord sampleRecord() {
+  OcpRecord r;
+  OcpData& d = r.data;
+  for (int k = 0; k <= kN; ++k) d.reference.emplace_back(0.1 * k + 1e-17, -0.03 * k, 1.0 / 3.0 * k);
+  d.previous_input = Input(0.2, -0.1, 0.05);
+  d.previous_input2 = Input(0.19, -0.09, 1e-300);
+  d.row_face = RowFace::kLargestRow;
+  d.effort_term = InputPenalty::kReferenceDeviation;
+  d.jerk_term = InputPenalty::kAbsolute;
+  d.yaw_band = 2e-4;
+  d.yaw_rate_reference = {0.01, 0.02, 0.03, 0.04};
+  for (int k = 0; k < kN; ++k) d.reference_inputs.emplace_back(0.3, 0.01 * k, -0.02);
+  d.obstacles.emplace_back(0.45 + 1e-12, 0.4);
+  d.obstacles.emplace_back(-1.0 / 7.0, 2.5);
+  d.barrier_floor = {1e-12, 0.01};
+  for (int k = 0; k < kN; ++k) r.warm.emplace_back(0.25, -0.01, std::sqrt(2.0) * k);
+  return r;
+}
+
+std::string written(const OcpRecord& r) {
+  std::ostringstream out;
+  writeOcpRecord(out, r.data, r.warm);
+  return out.str();
+}
+
+bool read(const std::string& text, OcpRecord& r, std::string& error) {
+  std::istringstream in(text);
+  return readOcpRecord(in, r, error);
+}
+
+TEST(OcpRecord, RoundTripIsExact) {
+  const OcpRecord a = sampleRecord();
+  OcpRecord b;
+  std::string error;
+  ASSERT_TRUE(read(written(a), b, error)) << error;
+  EXPECT_EQ(b.data.reference, a.data.reference);
+  EXPECT_EQ(b.data.previous_input, a.data.previous_input);
+  EXPECT_EQ(b.data.previous_input2, a.data.previous_input2);
+  EXPECT_EQ(b.data.row_face, a.data.row_face);
+  EXPECT_EQ(b.data.effort_term, a.data.effort_term);
+  EXPECT_EQ(b.data.jerk_term, a.data.jerk_term);
+  EXPECT_EQ(b.data.yaw_band, a.data.yaw_band);
+  EXPECT_EQ(b.data.yaw_rate_reference, a.data.yaw_rate_reference);
+  EXPECT_EQ(b.data.reference_inputs, a.data.reference_inputs);
+  ASSERT_EQ(b.data.obstacles.size(), a.data.obstacles.size());
+  for (std::size_t i = 0; i < a.data.obstacles.size(); ++i) {
+    EXPECT_EQ(b.data.obstacles[i], a.data.obstacles[i]);
+  }
+  EXPECT_EQ(b.data.barrier_floor, a.data.barrier_floor);
+  EXPECT_EQ(b.warm, a.warm);
+  EXPECT_EQ(written(b), written(a));
+}
+
+TEST(OcpRecord, AnEmptyFloorListReadsBackAsZeroFloors) {
+  OcpRecord a = sampleRecord();
+  a.data.barrier_floor.clear();
+  OcpRecord b;
+  std::string error;
+  ASSERT_TRUE(read(written(a), b, error)) << error;
+  EXPECT_EQ(b.data.barrier_floor, std::vector<double>(2, 0.0));
+}
+
+// `text` with the token after the line that starts with `key` replaced by `token`.
+std::string withToken(std::string text, const std::string& key, const std::string& token) {
+  const std::size_t line = text.find("\n" + key + " ");
+  EXPECT_NE(line, std::string::npos) << key;
+  const std::size_t start = line + 1 + key.size() + 1;
+  const std::size_t end = text.find_first_of(" \n", start);
+  return text.replace(start, end - start, token);
+}
+
+TEST(OcpRecord, MalformedRecordsAreRefusedWithAReason) {
+  const std::string good = written(sampleRecord());
+  const auto refused = [](const std::string& text) {
+    OcpRecord r;
+    std::string error;
+    const bool ok = read(text, r, error);
+    return !ok && !error.empty();
+  };
+  OcpRecord r;
+  std::string error;
+  ASSERT_TRUE(read(good, r, error)) << error;
+  EXPECT_TRUE(refused(""));
+  EXPECT_TRUE(refused(good.substr(0, good.size() / 2)));       // truncated
+  EXPECT_TRUE(refused(good.substr(0, good.rfind("end"))));     // no end
+  std::string v = good;
+  v.replace(0, std::string("cbmpc-ocp-record 1").size(), "cbmpc-ocp-record 2");
+  EXPECT_TRUE(refused(v));                                      // unknown version
+  EXPECT_TRUE(refused(withToken(good, "previous_input", "nan")));
+  EXPECT_TRUE(refused(withToken(good, "previous_input", "inf")));
+  EXPECT_TRUE(refused(withToken(good, "previous_input", "0.2x")));   // trailing junk
+  EXPECT_TRUE(refused(withToken(good, "row_face", "largest_rwo")));  // unknown rule
+  EXPECT_TRUE(refused(withToken(good, "effort_term", "relative")));
+  EXPECT_TRUE(refused(withToken(good, "obstacles", "9")));           // more than written
+  EXPECT_TRUE(refused(withToken(good, "obstacles", "-1")));
+  EXPECT_TRUE(refused(withToken(good, "obstacles", "1.5")));
+  EXPECT_TRUE(refused(withToken(good, "horizon", "0")));
+  EXPECT_TRUE(refused(withToken(good, "reference_inputs", "3")));    // neither 0 nor N
+}
+
+}  // namespace
+}  // namespace iwander_cbmpc

@@ -1,0 +1,123 @@
+// The SLSQP working-set solver where the walker is pressed against things. Each recorded
+// instance is a step that failed, used slack or never settled in cbmpc_bench_contact before
+// the mechanism named in its test was fixed (the records hold the controller's data and warm
+// start bit for bit, core/ocp_record.h); the settings are the defaults (Table II) with a 2 s
+// budget, so that no time limit interferes. Reverting the named fix makes its test fail.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/ocp_record.h"
+#include "iwander_cbmpc/core/ocp_solver.h"
+
+namespace iwander_cbmpc {
+namespace {
+
+CbmpcSettings contactSettings() {
+  CbmpcSettings s;
+  s.solver.max_solve_time_s = 2.0;
+  return s;
+}
+
+OcpRecord loadRecord(const std::string& name) {
+  const std::string path = std::string(IWANDER_TEST_DATA_DIR) + "/ocp_records/" + name;
+  std::ifstream in(path);
+  OcpRecord record;
+  std::string error;
+  EXPECT_TRUE(in.good()) << path;
+  EXPECT_TRUE(readOcpRecord(in, record, error)) << path << ": " << error;
+  return record;
+}
+
+struct Solved {
+  OcpSolution solution;
+  double max_slack = 0.0;
+};
+
+Solved solveRecord(const std::string& name) {
+  const CbmpcSettings s = contactSettings();
+  const OcpRecord record = loadRecord(name);
+  const OcpModel model(s.ocp, s.footprint);
+  const auto solver = makeSlsqpSolver(model, s.solver, s.ocp.max_obstacles);
+  Solved out;
+  solver->solve(record.data, record.warm, out.solution);
+  for (double v : out.solution.slack) out.max_slack = std::max(out.max_slack, v);
+  return out;
+}
+
+// Converged, no slack, exactly feasible, within a few SLSQP runs.
+void expectCleanSolve(const Solved& r, int max_runs) {
+  EXPECT_EQ(r.solution.status, SolveStatus::kConverged) << r.solution.message;
+  EXPECT_FALSE(r.solution.used_slack);
+  EXPECT_FALSE(r.solution.anchor_plan);
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_LE(r.solution.max_violation, 1e-6);
+  EXPECT_LE(r.solution.inner_solves, max_runs);
+}
+
+// Mechanism: SLSQP sees each row as r >= backoff. A point already within the safety margin has
+// its floor at h_0, so at step 0 (where the state is fixed) its row is dh/dt alone and the
+// backoff demands moving away from it. Two such points on opposite faces (a walker between two
+// walls) demand it in opposite directions: the inner problem was infeasible and SLSQP ended
+// outside it, also from u = 0. Fix: the backoff of a point's rows is at most half its room at
+// rest, gamma (h_0 - h_floor) / 2 (setPointBackoffs).
+TEST(SolverContact, WalkerBetweenTwoWallsWithinTheMarginSolvesWithoutSlack) {
+  CbmpcSettings s = contactSettings();
+  CbmpcController controller(s);
+  StepInput in;
+  in.wrench = Wrench(30.0, 4.0, 1.0);
+  // Both side faces (half-width 0.40 m) 5 mm from a wall: inside the 1 cm safety margin.
+  for (double x = -0.40; x <= 0.40 + 1e-9; x += 0.10) {
+    in.obstacles.emplace_back(x, 0.405);
+    in.obstacles.emplace_back(x, -0.405);
+  }
+  const StepResult& r = controller.step(in);
+  EXPECT_EQ(r.outcome, StepOutcome::kSolved) << r.message;
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_GT(r.command.x(), 0.05) << "the walker may still move along the walls";
+  EXPECT_NEAR(r.command.y(), 0.0, 1e-6) << "but not toward either";
+}
+
+TEST(SolverContact, RecordedGapBetweenWallsWithinTheMargin) {
+  expectCleanSolve(solveRecord("gap_between_walls_within_margin.ocp"), 4);
+}
+
+// Mechanism: when SLSQP ended outside its rows, the solver restarted from u = 0 with every row
+// re-faced at rest, which is feasible by construction; but it re-faced the cells without
+// rebuilding the rows handed to SLSQP, which kept the faces read at the infeasible iterate, so
+// u = 0 was not feasible for them and the restart failed too ("ended outside its own
+// constraints, also from u = 0"). Fix: restartAtRest() rebuilds the rows at rest.
+TEST(SolverContact, RestartAtRestRebuildsTheRows) {
+  expectCleanSolve(solveRecord("clutter_restart_at_rest.ocp"), 6);
+}
+
+// Mechanism: a point re-faced at step k (it moves around a corner of the footprint along the
+// plan) showed the same change at step k + 1 after the next SLSQP run, and so on: one run per
+// step, and the working set never settled within max_outer_iterations. Fix: the later steps
+// whose cells still had the old face take the new one at once (propagateRefacing).
+TEST(SolverContact, AFaceChangePropagatesAlongTheHorizon) {
+  expectCleanSolve(solveRecord("corner_face_wave.ocp"), 4);
+}
+
+// Mechanism: a cell flipping back to a face it had kept both faces (bounded cycling), also a
+// face the point lies behind at rest; its row then demands moving away from the point at once,
+// which with the wall's other points made the inner problem infeasible (slack after 63 runs).
+// Fix: a cell keeps both faces only where both separate the point at rest (keepBothFaces).
+TEST(SolverContact, BothFacesOnlyWhereBothSeparateThePointAtRest) {
+  expectCleanSolve(solveRecord("wall_corner_point_both_faces.ocp"), 4);
+}
+
+// Mechanism: wedged in a gap, two nearly opposite rows at step 0 (a left-face and a right-face
+// point at the front corners) carry KKT multipliers of 1.3e4 each, above rho_1 = 1e4, so the
+// paper's penalised problem prefers a slack of 1e-6 and the solver used it, relaxing a barrier
+// that the hard problem keeps. Fix: the slack formulation is solved only when the hard problem
+// gives no exactly feasible plan.
+TEST(SolverContact, NoSlackInAWedgeWhereTheMultipliersExceedRho1) {
+  expectCleanSolve(solveRecord("gap_wedge_large_multipliers.ocp"), 4);
+}
+
+}  // namespace
+}  // namespace iwander_cbmpc
