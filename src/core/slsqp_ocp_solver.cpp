@@ -150,6 +150,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     zero_inputs_.assign(n_, Input::Zero());
     model_.computeRollout(zero_inputs_, rollout_);
     model_.computeRollout(zero_inputs_, anchor_rollout_);
+    model_.computeRollout(zero_inputs_, zero_rollout_);
     grad_s_.assign(n_, 0.0);
     values_.reserve(max_rows);
     x_grad_.assign(4 * n_, 0.0);
@@ -241,9 +242,12 @@ class SlsqpOcpSolver final : public OcpSolver {
       std::fill(slack_.begin(), slack_.end(), 0.0);
       sol.anchor_plan = true;
       sol.message += "; last exactly feasible plan returned";
-    } else if (!settled && !anchor_is_plan_ && !timeUp()) {
-      // No exactly feasible plan at all: the slack-relaxed problem of the paper, the one
-      // formulation that is feasible whatever the rows say.
+    } else if (!settled && !anchor_is_plan_ && !restIsFeasible() && !timeUp()) {
+      // Not even u = 0 keeps every row (a point inside the footprint with floor 0, as in the
+      // benchmark): the hard problem may have no solution, and the slack-relaxed problem of
+      // the paper is the one formulation that is feasible whatever the rows say. Where u = 0
+      // is feasible the slack would only trade a barrier for cost: the solve fails and the
+      // caller brakes.
       restartAtRest(points);
       sol.used_slack = true;
       settled = runWorkingSetLoop(sol, /*with_slack=*/true);
@@ -616,6 +620,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     const double check_tol = 0.1 * settings_.feasibility_tolerance;
     const double binding_tol = settings_.feasibility_tolerance;
     sol.status = SolveStatus::kNumericalFailure;
+    int restarts = 0;
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       if (timeUp()) {
         sol.status = SolveStatus::kTimeLimit;
@@ -628,6 +633,15 @@ class SlsqpOcpSolver final : public OcpSolver {
         // SLSQP started outside the new rows and stopped there (NLopt before 2.8, which Debian
         // 12 ships, takes its ftol test at an infeasible iterate). Restart from u = 0 with
         // every working row re-faced at rest, where each row holds by construction.
+        if (++restarts > 1) {
+          // The same restart again: the plan at rest re-faces its points into rows that SLSQP
+          // cannot meet from there, and the rest faces come back (a point at a corner of the
+          // footprint whose largest face flips with a millimetre of motion). Another round
+          // would repeat it.
+          sol.status = SolveStatus::kOuterLimit;
+          sol.message = "working set cycles between the faces at rest and the plan's";
+          return false;
+        }
         restartAtRest(points);
         if (!runInner(sol, with_slack)) return false;
         if (innerViolation(with_slack) > binding_tol) {
@@ -834,6 +848,13 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
   }
 
+  // Whether u = 0 keeps every exact row and bound (it does for every point outside its floor).
+  bool restIsFeasible() {
+    std::fill(slack_.begin(), slack_.end(), 0.0);
+    return model_.maxViolation(*data_, zero_inputs_, slack_, zero_rollout_) <=
+           settings_.feasibility_tolerance;
+  }
+
   // u = 0, no slack, every working cell on its face at rest and the SLSQP rows rebuilt there:
   // every row SLSQP then sees holds (gamma (h_0 - h_floor) >= 2 b_i, setPointBackoffs).
   void restartAtRest(int points) {
@@ -973,6 +994,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<int> stale_cells_;  // working cells whose face changed but did not matter
 
   InputSequence zero_inputs_;
+  Rollout zero_rollout_;
   std::vector<double> values_;
   std::vector<double> row_gradient_y_;
   Eigen::MatrixXd qp_rows_;        // predictor: gradients of its QP rows, one per column

@@ -119,5 +119,44 @@ TEST(SolverContact, NoSlackInAWedgeWhereTheMultipliersExceedRho1) {
   expectCleanSolve(solveRecord("gap_wedge_large_multipliers.ocp"), 4);
 }
 
+// Not solved: a point at a front corner of the footprint, within the margin, whose largest face
+// flips between front and side with a millimetre of sideways motion. At rest it holds with the
+// front face; the plan SLSQP finds there slides a millimetre sideways and back, which makes the
+// side face the exact one for most of the horizon; with the side face SLSQP cannot meet its
+// rows from that plan and the restart at rest brings the front face back. The solver now stops
+// at the second such restart instead of repeating the round for max_outer_iterations (and then
+// solving the slack problem, which traded a barrier for cost at up to 0.1 m/s): the caller
+// brakes. This test pins that it fails fast, honestly and without slack.
+TEST(SolverContact, ACornerPointCyclingBetweenFacesFailsFastWithoutSlack) {
+  const Solved r = solveRecord("wall_corner_point_cycle.ocp");
+  EXPECT_EQ(r.solution.status, SolveStatus::kOuterLimit);
+  EXPECT_NE(r.solution.message.find("cycles"), std::string::npos) << r.solution.message;
+  EXPECT_FALSE(r.solution.used_slack);
+  EXPECT_EQ(r.max_slack, 0.0);
+  EXPECT_LE(r.solution.inner_solves, 10);
+}
+
+// The slack formulation remains the answer where the hard problem may have no solution: points
+// inside the footprint with floor 0 (the benchmark's problem) violate their rows even at rest,
+// and one inside the front face and one inside the back face ask to move away from both.
+TEST(SolverContact, TheSlackIsUsedWhereNotEvenRestKeepsTheRows) {
+  const CbmpcSettings s = contactSettings();
+  const OcpModel model(s.ocp, s.footprint);
+  const auto solver = makeSlsqpSolver(model, s.solver, s.ocp.max_obstacles);
+  OcpData data;
+  data.reference.assign(static_cast<std::size_t>(s.ocp.horizon_steps) + 1, State::Zero());
+  data.obstacles.emplace_back(0.40, 0.0);   // 5 cm inside the front face
+  data.obstacles.emplace_back(-0.40, 0.0);  // 5 cm inside the back face
+  OcpSolution solution;
+  solver->solve(data, InputSequence(static_cast<std::size_t>(s.ocp.horizon_steps), Input::Zero()),
+                solution);
+  EXPECT_EQ(solution.status, SolveStatus::kConverged) << solution.message;
+  EXPECT_TRUE(solution.used_slack);
+  double max_slack = 0.0;
+  for (double v : solution.slack) max_slack = std::max(max_slack, v);
+  EXPECT_GT(max_slack, 1e-3);
+  EXPECT_LE(solution.max_violation, 1e-6);  // every row holds with its slack
+}
+
 }  // namespace
 }  // namespace iwander_cbmpc

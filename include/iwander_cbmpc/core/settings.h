@@ -62,8 +62,10 @@ struct OcpSettings {
   /// equal to the solver benchmark's u_max.
   Eigen::Vector3d input_limit{1.0, 1.0, 1.5};
   /// rho_1 s + rho_2 s^2 per step. Not in the paper (it does not say how the slack is
-  /// penalised); 1e4 makes the penalty exact: the slack stays 0 while the hard problem is
-  /// feasible, because every CBF multiplier seen in practice is far below rho_1.
+  /// penalised). The solver uses the slack only when the hard problem gives no plan and not
+  /// even u = 0 keeps the rows (a point inside the footprint with floor 0); a finite rho_1 is
+  /// not an exact penalty here: a walker wedged between nearly opposite rows carries
+  /// multipliers above 1e4 (docs/solver-contact.md).
   double slack_weight_linear = 1e4;
   double slack_weight_quadratic = 1e4;
   int max_obstacles = 20;                          ///< N_obs, points entering the OCP (Sec. II-A)
@@ -111,7 +113,9 @@ struct SolverSettings {
   /// Tolerance NLopt applies to each inner inequality row [same unit as the row, m/s].
   double inner_constraint_tolerance = 1e-8;
   /// SLSQP sees every CBF row as r >= backoff, so that the returned plan keeps a margin over
-  /// NLopt's tolerance: a walker held at a wall rests at h >= backoff / gamma > 0 [m/s].
+  /// NLopt's tolerance: a walker held at a wall rests at h >= backoff / gamma > 0 [m/s]. Per
+  /// point at most gamma (h_0 - h_floor) / 2, so that u = 0 keeps every row SLSQP sees (a point
+  /// within the safety margin gets none).
   double constraint_backoff = 1e-7;
   /// The returned plan must satisfy every exact CBF row to this plus its slack [m/s].
   double feasibility_tolerance = 1e-6;
