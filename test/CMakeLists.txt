@@ -119,11 +119,26 @@ set(IWANDER_CLI_EXECUTABLES
   $<TARGET_FILE:cbmpc_campaign> $<TARGET_FILE:cbmpc_demo_closed_loop> $<TARGET_FILE:cbmpc_protocol>
   $<TARGET_FILE:cbmpc_sim_trial> $<TARGET_FILE:cbmpc_solve_instances>
   $<TARGET_FILE:cbmpc_bench_closed_loop> $<TARGET_FILE:cbmpc_bench_scaling>
-  $<TARGET_FILE:cbmpc_bench_scan_fusion> $<TARGET_FILE:cbmpc_bench_transparency>)
+  $<TARGET_FILE:cbmpc_bench_scan_fusion> $<TARGET_FILE:cbmpc_bench_transparency>
+  $<TARGET_FILE:cbmpc_bench_contact> $<TARGET_FILE:cbmpc_replay_ocp>)
 if(IWANDER_BUILD_ROS)
   list(APPEND IWANDER_CLI_EXECUTABLES $<TARGET_FILE:cbmpc_controller_node>
        $<TARGET_FILE:cbmpc_simulator_node>)
 endif()
+# The contact benchmark keeps running: one short run per scene, no collision, and the records of
+# the solver's contact tests solve again through cbmpc_replay_ocp.
+add_test(NAME test_bench_contact_smoke
+  COMMAND $<TARGET_FILE:cbmpc_bench_contact> --seeds 1 --duration 3)
+set_tests_properties(test_bench_contact_smoke PROPERTIES LABELS "tools" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "collisions: 0\n" FAIL_REGULAR_EXPRESSION "collisions: [1-9]")
+add_test(NAME test_replay_ocp_records
+  COMMAND $<TARGET_FILE:cbmpc_replay_ocp>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/ocp_records/gap_between_walls_within_margin.ocp
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/ocp_records/clutter_restart_at_rest.ocp
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/ocp_records/corner_face_wave.ocp)
+set_tests_properties(test_replay_ocp_records PROPERTIES LABELS "tools" TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "0 of 3 did not converge")
+
 add_test(NAME test_cli_help
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_cli_help.py ${IWANDER_CLI_EXECUTABLES})
 set_tests_properties(test_cli_help PROPERTIES LABELS "lint" TIMEOUT 120)

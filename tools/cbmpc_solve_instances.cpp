@@ -175,6 +175,14 @@ int main(int argc, char** argv) {
   std::vector<double> reference(3 * (n + 1)), warm(3 * n), points(2 * max_points);
   std::vector<double> plan(3 * n), slack(n);
   std::vector<double> times;
+  struct Row {
+    double time_s;
+    int inner_solves;
+    int outcome;
+    double max_slack;
+    std::string status;
+  };
+  std::vector<Row> rows;
   json results = json::array();
   int outcome_count[3] = {0, 0, 0};
   int total_iterations = 0;
@@ -216,6 +224,8 @@ int main(int argc, char** argv) {
       text += std::string(": ") + cbmpc_fallback_reason_string(info.fallback_reason) + " (" +
               cbmpc_step_message(controller) + ")";
     }
+    rows.push_back({elapsed, info.inner_solves, static_cast<int>(info.outcome), info.max_slack,
+                    text});
     results.push_back({{"id", inst.at("id")},
                        {"status", text},
                        {"success", status == CBMPC_OK && info.outcome != CBMPC_OUTCOME_FALLBACK},
@@ -243,5 +253,30 @@ int main(int argc, char** argv) {
   std::printf("solve time [ms]: p50 %.3f  p95 %.3f  p99 %.3f  max %.3f\n",
               1e3 * percentile(times, 0.50), 1e3 * percentile(times, 0.95),
               1e3 * percentile(times, 0.99), 1e3 * percentile(times, 1.0));
+  // The slowest tenth: where the tail comes from.
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.time_s > b.time_s; });
+  const std::size_t tenth = std::max<std::size_t>(1, rows.size() / 10);
+  std::vector<double> tail_times;
+  std::vector<double> tail_runs;
+  int tail_fallbacks = 0;
+  int tail_slack = 0;
+  double tail_max_slack = 0.0;
+  for (std::size_t i = 0; i < std::min(tenth, rows.size()); ++i) {
+    tail_times.push_back(rows[i].time_s);
+    tail_runs.push_back(rows[i].inner_solves);
+    if (rows[i].outcome == CBMPC_OUTCOME_FALLBACK) ++tail_fallbacks;
+    if (rows[i].max_slack > 0.0) ++tail_slack;
+    tail_max_slack = std::max(tail_max_slack, rows[i].max_slack);
+  }
+  if (!rows.empty()) {
+    double mean_runs = 0.0;
+    for (double r : tail_runs) mean_runs += r;
+    mean_runs /= static_cast<double>(tail_runs.size());
+    std::printf("slowest %zu: time [ms] p50 %.3f  p99 %.3f  max %.3f; SLSQP runs mean %.2f  max %.0f;"
+                " fallbacks %d; with slack %d (max %.3g)\n",
+                tail_times.size(), 1e3 * percentile(tail_times, 0.50),
+                1e3 * percentile(tail_times, 0.99), 1e3 * percentile(tail_times, 1.0), mean_runs,
+                percentile(tail_runs, 1.0), tail_fallbacks, tail_slack, tail_max_slack);
+  }
   return 0;
 }
