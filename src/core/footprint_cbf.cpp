@@ -88,11 +88,14 @@ int FootprintCbf::rowFace(const State& x, const Input& u, const Point2& p, doubl
   const int largest_value = activeFace(o);
   if (rule == RowFace::kLargestValue) return largest_value;
   const auto h = faceValues(o);
+  // p is in the start frame, where x_0 = 0: the face that separates the point at the start.
+  const int start_face = activeFace(p);
   // For an outside point at most two faces qualify, the two of the corner it lies beyond.
   int best = -1;
   double best_row = 0.0;
   for (int j = 0; j < kFaceCount; ++j) {
-    if (!(h[j] >= h_floor + (j == largest_value ? 0.0 : corner_margin))) continue;
+    const bool trusted = j == largest_value || j == start_face;
+    if (!(h[j] >= h_floor + (trusted ? 0.0 : corner_margin))) continue;
     const double r = faceRate(o, u, j) + gamma * (h[j] - h_floor);
     if (best < 0 || r > best_row) {
       best = j;

@@ -599,7 +599,10 @@ class SlsqpOcpSolver final : public OcpSolver {
       sol.message = "solve time budget used up";
       return false;
     }
-    if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) {
+    // NLOPT_FAILURE is SLSQP's "linearised constraints incompatible at this iterate" (or its LSQ
+    // iteration limit): a statement about one linearisation, not about the problem. The point
+    // it stopped at is checked against the rows like any other end point (the caller does).
+    if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED && result != NLOPT_FAILURE) {
       // nlopt_result_to_string() returns a short static name; the assignment fits the
       // message's reserved capacity.
       sol.message = "NLopt SLSQP failed: ";

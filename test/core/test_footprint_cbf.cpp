@@ -414,6 +414,37 @@ TEST(FootprintCbf, RowFaceSkipsAFaceThatSeparatesByLessThanTheFloor) {
                         RowFace::kLargestRow), 0);
 }
 
+TEST(FootprintCbf, RowFaceTrustsTheStartFaceWithinTheCornerMargin) {
+  // a = 0.45, b = 0.40, gamma = 1, floor 0.001, corner margin 0.02.
+  const FootprintCbf cbf = defaultCbf();
+  constexpr double kFloor = 0.001;
+  constexpr double kMargin = 0.02;
+  // Start-frame point (0.452, -0.399): h_front = 0.002, h_right = -0.001 at x_0 = 0, so the
+  // front face separates it at the start. At pose (0, 0.004, 0) it is O = (0.452, -0.403):
+  // h_front = 0.002, h_right = 0.003, the right face is the larger one.
+  const Point2 p(0.452, -0.399);
+  const State moved_left(0.0, 0.004, 0.0);
+  // Moving back right at 0.01 m/s: row_front = 0 + (0.002 - 0.001) = 0.001,
+  // row_right = -0.01 + (0.003 - 0.001) = -0.008.
+  const Input back_right(0.0, -0.01, 0.0);
+  EXPECT_NEAR(cbf.row(moved_left, back_right, p, 0, 1.0, kFloor), 0.001, kTol);
+  EXPECT_NEAR(cbf.row(moved_left, back_right, p, 3, 1.0, kFloor), -0.008, kTol);
+  // The front face separated the point at the start and still does by the floor: it holds the
+  // point although it is the smaller face by less than the corner margin.
+  EXPECT_EQ(cbf.rowFace(moved_left, back_right, p, 1.0, kFloor, RowFace::kLargestRow, kMargin),
+            0);
+  // The same body-frame situation reached from a start where the right face separated the point
+  // ((0.448, -0.403): h_front = -0.002, h_right = 0.003), at pose (-0.004, 0, 0): the front face
+  // is neither the larger nor the start face, so it still needs floor + margin.
+  const Point2 q(0.448, -0.403);
+  const State moved_back(-0.004, 0.0, 0.0);
+  EXPECT_NEAR(cbf.row(moved_back, back_right, q, 0, 1.0, kFloor), 0.001, kTol);
+  EXPECT_EQ(cbf.rowFace(moved_back, back_right, q, 1.0, kFloor, RowFace::kLargestRow, kMargin),
+            3);
+  // The paper's rule takes the larger face in both cases.
+  EXPECT_EQ(cbf.rowFace(moved_left, back_right, p, 1.0, kFloor, RowFace::kLargestValue), 3);
+}
+
 TEST(FootprintCbf, RowFaceAtAMovedPoseReadsTheFacesThere) {
   // Pose (0.1, 0, 0): start-frame point (0.57, 0.41) is O = (0.47, 0.41) in that body frame.
   const FootprintCbf cbf = defaultCbf();

@@ -119,21 +119,35 @@ TEST(SolverContact, NoSlackInAWedgeWhereTheMultipliersExceedRho1) {
   expectCleanSolve(solveRecord("gap_wedge_large_multipliers.ocp"), 4);
 }
 
-// Not solved: a point at a front corner of the footprint, within the margin, whose largest face
-// flips between front and side with a millimetre of sideways motion. At rest it holds with the
-// front face; the plan SLSQP finds there slides a millimetre sideways and back, which makes the
-// side face the exact one for most of the horizon; with the side face SLSQP cannot meet its
-// rows from that plan and the restart at rest brings the front face back. The solver now stops
-// at the second such restart instead of repeating the round for max_outer_iterations (and then
-// solving the slack problem, which traded a barrier for cost at up to 0.1 m/s): the caller
-// brakes. This test pins that it fails fast, honestly and without slack.
-TEST(SolverContact, ACornerPointCyclingBetweenFacesFailsFastWithoutSlack) {
+// A point at a front corner of the footprint, within the margin, whose largest face flips
+// between front and side with a millimetre of sideways motion (recorded with the paper's
+// largest face as the only one trusted beyond the corner). The plan SLSQP finds at rest slides
+// a millimetre sideways and back, which makes the side face the largest for most of the
+// horizon, and with the side face SLSQP cannot meet its rows from that plan; the restart at
+// rest brings the front face back. Two mechanisms keep this from becoming a stall: the face
+// that separates the point at the start may hold it while it separates it by the floor
+// (FootprintCbf::rowFace), so plans that keep the point in front of the front face are
+// exactly feasible and one of them is kept as the anchor; and the solver stops at the second
+// restart instead of repeating the round (and then solving the slack problem, which traded a
+// barrier for cost at up to 0.1 m/s). The caller applies the anchor: a feasible plan, no brake.
+TEST(SolverContact, ACornerPointCyclingBetweenFacesEndsFastOnAFeasiblePlan) {
   const Solved r = solveRecord("wall_corner_point_cycle.ocp");
   EXPECT_EQ(r.solution.status, SolveStatus::kOuterLimit);
   EXPECT_NE(r.solution.message.find("cycles"), std::string::npos) << r.solution.message;
+  EXPECT_TRUE(r.solution.anchor_plan) << "no exactly feasible plan to apply: the walker brakes";
+  EXPECT_LE(r.solution.max_violation, 1e-6);
   EXPECT_FALSE(r.solution.used_slack);
   EXPECT_EQ(r.max_slack, 0.0);
   EXPECT_LE(r.solution.inner_solves, 10);
+}
+
+// Mechanism: SLSQP stops with "inequality constraints incompatible" (NLOPT_FAILURE) when the
+// linearisation at an iterate has no feasible step, here after the restart at rest in a
+// cluttered room: a statement about one linearisation, not about the problem, yet the solver
+// braked on the status alone. Fix: FAILURE ends the run like ROUNDOFF_LIMITED, and the point it
+// stopped at is checked against the rows like any other end point (runInner).
+TEST(SolverContact, IncompatibleLinearisationEndsTheRunNotTheSolve) {
+  expectCleanSolve(solveRecord("clutter_slsqp_incompatible.ocp"), 3);
 }
 
 // The slack formulation remains the answer where the hard problem may have no solution: points

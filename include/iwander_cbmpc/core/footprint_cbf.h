@@ -29,6 +29,11 @@
 // at its floor). kLargestRow therefore imposes, among the faces that separate the point by at
 // least h_floor, the one whose row is largest: the point is kept if ANY separating face's row
 // holds. Where one face separates the point (beside a face) or none does (inside), it is j*.
+// Beyond the corner the smaller face is trusted only with a margin over the floor
+// (OcpSettings::corner_face_margin: the points are a thinned sample of surfaces), except the
+// face that separates the point at the start of the horizon (x_0 = 0): it held the point there,
+// and a point 1 mm in front of a front corner must not lose its front face to a side face that
+// a millimetre of sideways motion makes the larger one (the plan could then not come back).
 #pragma once
 
 #include <array>
@@ -81,8 +86,8 @@ class FootprintCbf {
              double h_floor) const;
 
   /// The face whose row is imposed for start-frame point p at pose x and input u.
-  /// With kLargestRow a face other than j* qualifies only if it separates the point by at least
-  /// h_floor + corner_margin.
+  /// With kLargestRow j* and the face separating p at x_0 = 0 qualify if they separate the point
+  /// by at least h_floor, any other face by h_floor + corner_margin.
   int rowFace(const State& x, const Input& u, const Point2& p, double gamma, double h_floor,
               RowFace rule, double corner_margin = 0.0) const;
 

@@ -86,7 +86,8 @@ struct OcpSettings {
   /// sample of surfaces; a surface can run from a point beside the corner across the front of
   /// the larger face (a door jamb 2 mm beside the walker's side, seen 10 cm apart until the
   /// finer near-field points appear). With 0 the walker drove at such a jamb at 0.5 m/s and met
-  /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there.
+  /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there. The face
+  /// that separates a point at the start of the horizon needs no margin (footprint_cbf.h).
   double corner_face_margin = 0.02;
   /// What the effort weight R penalises in step() (InputPenalty). The paper's text reads both
   /// ways; reference_deviation makes the walker as heavy as its admittance model and no heavier
