@@ -192,8 +192,15 @@ class FaultChecker(unittest.TestCase):
             self.assertIsNotNone(first, "no command received for the period at %.3f s" %
                                  (acted - t_start))
             previous = during[first - 1] if first > 0 else before[-1]
+            # On failure, the pairing of periods and received commands around the first acting
+            # period says whether the walker or the pairing was wrong.
+            near = [(round(t - t_start, 3), a) for t, a in periods if abs(t - acted) <= 0.3]
+            received = [tuple(round(v, 4) for v in (c[0] - t_start,) + c[1:])
+                        for c in commands if abs(c[0] - acted) <= 0.3]
             self.assertLessEqual(planar(during[first]), planar(previous) + 1e-4,
-                                 "the first %s command was faster than the one before" % expect)
+                                 "the first %s command was faster than the one before; periods "
+                                 "(t - start, action) %s; commands received (t - start, vx, vy, "
+                                 "wz) %s" % (expect, near, received))
             time_to_act = acted - t_start
             rospy.loginfo("fault: time to act %.3f s (limit %.3f s); commands from the last "
                           "before the fault [(t - start, vx, vy, wz)] %s", time_to_act,
