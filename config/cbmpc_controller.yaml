@@ -33,6 +33,8 @@ lidar_rear_left_frame: lidar_rear_left
 #   safety_margin: 0.01           # distance kept from every point [m] (not in the paper)
 #   row_face: largest_row         # face a row imposes beyond a corner; largest_value: the paper's
 #   corner_face_margin: 0.02      # the smaller face needs floor + this [m] (not in the paper)
+#   near_end_beam_angle: 0.2618   # a too-close near end beside a corner on a beam this far [rad]
+#                                 # from both faces' lines may take either face (not in the paper)
 #   effort_term: reference_deviation  # R on u - u_ref (the walker is its admittance model); absolute: on u (Eq. 3 literally)
 #   jerk_term: reference_deviation    # K on d2(u - u_ref)/dt2 (no lag behind the model); absolute: on d2u/dt2
 #   yaw_band: 0.0002              # yaw rate between 0 and the reference's, +- this [rad/s]; negative: free (the paper)

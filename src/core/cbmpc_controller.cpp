@@ -64,6 +64,7 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   reference_velocities_.reserve(n);
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
+  data_.too_close.reserve(max_points);
   warm_.assign(n, Input::Zero());
   zero_warm_.assign(n, Input::Zero());
   result_.message.reserve(sizeof message_buffer_);
@@ -146,6 +147,10 @@ const StepResult& CbmpcController::step(const StepInput& input) {
   if (!input.wrench.allFinite()) setMessage("wrench is not finite");
   else if (!input.velocity.allFinite()) setMessage("measured velocity is not finite");
   else invalid = invalidObstacles(input.obstacles);
+  if (!invalid && !input.too_close.empty() && input.too_close.size() != input.obstacles.size()) {
+    setMessage("too_close must be empty or have one entry per obstacle");
+    invalid = true;
+  }
 
   if (invalid) {
     brakeOnInvalidInput(previous_input_, previous_input2_);
@@ -155,6 +160,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     data_.previous_input = previous_input_;
     data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
+    data_.too_close = input.too_close;
     data_.row_face = settings_.ocp.row_face;
     data_.effort_term = settings_.ocp.effort_term;
     data_.jerk_term = settings_.ocp.jerk_term;
@@ -172,8 +178,8 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
     for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
-      const double h0 = model_.cbf().barrier(data_.obstacles[i]);
-      data_.barrier_floor[i] = std::min(h0, settings_.ocp.safety_margin);
+      data_.barrier_floor[i] =
+          restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.tooClose(i));
     }
     solveAndCheck(warm_, previous_input_, previous_input2_);
     if (result_.outcome != StepOutcome::kFallback && solution_.anchor_plan &&
@@ -217,6 +223,10 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
   if (!invalid && !data.barrier_floor.empty() &&
       data.barrier_floor.size() != data.obstacles.size()) {
     setMessage("barrier_floor must be empty or have one entry per obstacle");
+    invalid = true;
+  }
+  if (!invalid && !data.too_close.empty() && data.too_close.size() != data.obstacles.size()) {
+    setMessage("too_close must be empty or have one entry per obstacle");
     invalid = true;
   }
   if (!invalid && !data.reference_inputs.empty() &&
@@ -340,6 +350,7 @@ void CbmpcController::brakeOnInvalidInput(const Input& previous, const Input& pr
   // Nothing of the rejected input is kept: the result describes the braking profile alone.
   data_.obstacles.clear();
   data_.barrier_floor.clear();
+  data_.too_close.clear();
   data_.reference.assign(settings_.ocp.horizon_steps + 1, State::Zero());
   brake(FallbackReason::kInvalidInput, previous, previous2);
 }
@@ -398,7 +409,8 @@ void CbmpcController::fillGeometry() {
       result_.active_faces[static_cast<std::size_t>(k) * points + i] =
           planned ? cbf.rowFace(result_.predicted[k], result_.plan[k], p,
                                 settings_.ocp.cbf_rate, data_.floorOf(i), data_.row_face,
-                                settings_.ocp.corner_face_margin)
+                                settings_.ocp.corner_face_margin,
+                                eitherFaceHolds(cbf, p, settings_.ocp, data_.tooClose(i)))
                   : cbf.activeFace(o);
       result_.min_predicted_barrier = std::min(result_.min_predicted_barrier, cbf.barrier(o));
     }

@@ -82,8 +82,27 @@ double FootprintCbf::row(const State& x, const Input& u, const Point2& p, int fa
   return faceRate(o, u, face) + gamma * (h - h_floor);
 }
 
+bool FootprintCbf::besideCorner(const Point2& p, double corner_margin, double min_angle) const {
+  // ex and ey are the two separating face values (h_front or h_back, h_left or h_right).
+  const double ex = std::abs(p.x()) - half_length_;
+  const double ey = std::abs(p.y()) - half_width_;
+  return ex > 0.0 && ey > 0.0 && std::hypot(ex, ey) <= corner_margin &&
+         std::min(ex, ey) >= std::tan(min_angle) * std::max(ex, ey);
+}
+
+double FootprintCbf::barrierFloor(const Point2& p, double safety_margin, bool either_face) const {
+  if (either_face) {
+    // ex and ey are the two separating face values (h_front or h_back, h_left or h_right).
+    const double ex = std::abs(p.x()) - half_length_;
+    const double ey = std::abs(p.y()) - half_width_;
+    return std::min(std::min(ex, ey), safety_margin);
+  }
+  return std::min(barrier(p), safety_margin);
+}
+
 int FootprintCbf::rowFace(const State& x, const Input& u, const Point2& p, double gamma,
-                          double h_floor, RowFace rule, double corner_margin) const {
+                          double h_floor, RowFace rule, double corner_margin,
+                          bool either_face) const {
   const Point2 o = bodyFramePoint(x, p);
   const int largest_value = activeFace(o);
   if (rule == RowFace::kLargestValue) return largest_value;
@@ -94,7 +113,7 @@ int FootprintCbf::rowFace(const State& x, const Input& u, const Point2& p, doubl
   int best = -1;
   double best_row = 0.0;
   for (int j = 0; j < kFaceCount; ++j) {
-    const bool trusted = j == largest_value || j == start_face;
+    const bool trusted = j == largest_value || j == start_face || either_face;
     if (!(h[j] >= h_floor + (trusted ? 0.0 : corner_margin))) continue;
     const double r = faceRate(o, u, j) + gamma * (h[j] - h_floor);
     if (best < 0 || r > best_row) {
@@ -124,6 +143,17 @@ void FootprintCbf::rowGradient(const State& x, const Input& u, const Point2& p, 
   d_input.x() = -n.x();
   d_input.y() = -n.y();
   d_input.z() = n.dot(applyJ(o));
+}
+
+bool eitherFaceHolds(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
+                     bool too_close) {
+  return too_close && ocp.row_face == RowFace::kLargestRow &&
+         cbf.besideCorner(p, ocp.corner_face_margin, ocp.near_end_beam_angle);
+}
+
+double restFloor(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
+                 bool too_close) {
+  return cbf.barrierFloor(p, ocp.safety_margin, eitherFaceHolds(cbf, p, ocp, too_close));
 }
 
 }  // namespace iwander_cbmpc

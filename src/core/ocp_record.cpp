@@ -11,7 +11,8 @@ namespace iwander_cbmpc {
 namespace {
 
 constexpr const char* kMagic = "cbmpc-ocp-record";
-constexpr int kVersion = 1;
+// Version 2 adds each obstacle's too-close flag; version 1 records (no flag) still read.
+constexpr int kVersion = 2;
 
 void writeTriple(std::ostream& out, const Eigen::Vector3d& v) {
   out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
@@ -82,8 +83,8 @@ void writeOcpRecord(std::ostream& out, const OcpData& data, const InputSequence&
   for (const Input& u : data.reference_inputs) writeTriple(out, u);
   out << "obstacles " << data.obstacles.size() << '\n';
   for (std::size_t i = 0; i < data.obstacles.size(); ++i) {
-    out << data.obstacles[i].x() << ' ' << data.obstacles[i].y() << ' ' << data.floorOf(i)
-        << '\n';
+    out << data.obstacles[i].x() << ' ' << data.obstacles[i].y() << ' ' << data.floorOf(i) << ' '
+        << (data.tooClose(i) ? 1 : 0) << '\n';
   }
   out << "warm\n";
   for (const Input& u : warm) writeTriple(out, u);
@@ -96,7 +97,7 @@ bool readOcpRecord(std::istream& in, OcpRecord& record, std::string& error) {
   constexpr int kMaxCount = 100000;
   double version = 0.0;
   if (!r.key(kMagic) || !r.number(version)) return false;
-  if (version != kVersion) return r.fail("unsupported record version");
+  if (version != 1 && version != kVersion) return r.fail("unsupported record version");
   int n = 0;
   if (!r.key("horizon") || !r.count(n, kMaxCount)) return false;
   if (n < 1) return r.fail("horizon must be at least 1");
@@ -133,10 +134,17 @@ bool readOcpRecord(std::istream& in, OcpRecord& record, std::string& error) {
   if (!r.key("obstacles") || !r.count(points, kMaxCount)) return false;
   d.obstacles.assign(static_cast<std::size_t>(points), Point2::Zero());
   d.barrier_floor.assign(static_cast<std::size_t>(points), 0.0);
+  if (version >= 2) d.too_close.assign(static_cast<std::size_t>(points), 0);
   for (int i = 0; i < points; ++i) {
     if (!r.number(d.obstacles[i].x()) || !r.number(d.obstacles[i].y()) ||
         !r.number(d.barrier_floor[i])) {
       return false;
+    }
+    if (version >= 2) {
+      double flag = 0.0;
+      if (!r.number(flag)) return false;
+      if (flag != 0.0 && flag != 1.0) return r.fail("too_close flag must be 0 or 1");
+      d.too_close[static_cast<std::size_t>(i)] = flag != 0.0 ? 1 : 0;
     }
   }
   if (!r.key("warm")) return false;

@@ -104,6 +104,10 @@ std::vector<SettingsViolation> CbmpcSettings::validate() const {
           "must be 0 (largest_value) or 1 (largest_row)");
   }
   c.nonNegative("ocp.corner_face_margin", ocp.corner_face_margin, "[m]");
+  // Beyond pi/4 no beam would be far enough from both faces' lines: pi/4 is "larger face only".
+  if (!(ocp.near_end_beam_angle >= 0.0 && ocp.near_end_beam_angle <= std::atan(1.0))) {
+    c.add("ocp.near_end_beam_angle", ocp.near_end_beam_angle, "must be in [0, pi/4] [rad]");
+  }
   if (!std::isfinite(ocp.yaw_band)) {
     c.add("ocp.yaw_band", ocp.yaw_band, "must be finite (negative: no yaw band) [rad/s]");
   }

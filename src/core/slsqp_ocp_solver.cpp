@@ -33,7 +33,9 @@
 //    variables (where the cost Hessian is close to the identity) predict the solution; the
 //    faces read there, and the rows violated there, start the working set, and SLSQP starts
 //    from the prediction.
-// The exact check of step 2 is the guarantee; steps 3 to 7 only decide what SLSQP sees.
+// 8. Search face. A too-close near end beside a corner may take either face; its cells start on
+//    the one the admittance reference's motion needs (searchFace), not the one rest prefers.
+// The exact check of step 2 is the guarantee; steps 3 to 8 only decide what SLSQP sees.
 #include <nlopt.h>
 
 #include <Eigen/Cholesky>
@@ -395,6 +397,23 @@ class SlsqpOcpSolver final : public OcpSolver {
     return model_.rowFace(*data_, r, u, k, static_cast<std::size_t>(i));
   }
 
+  // The face cell (k, i) starts the search with, where `face` is the one at the warm start. A
+  // too-close near end beside a corner (eitherFaceHolds) is separated by both faces of the
+  // corner at the start (FootprintCbf::barrierFloor), and it is kept if either face's row
+  // holds. At the warm start, often u = 0, the larger face has the larger row, and its row
+  // forbids moving on past the point (a corner sliding along a wall), so the search would stay
+  // there. The face that lets the plan go where the cost asks is the one whose row is larger
+  // under the admittance reference's input at that step, from x_0.
+  int searchFace(int k, int i, int face) const {
+    if (data_->row_face != RowFace::kLargestRow || data_->reference_inputs.empty()) return face;
+    const Point2& p = data_->obstacles[i];
+    const auto index = static_cast<std::size_t>(i);
+    if (!eitherFaceHolds(model_.cbf(), p, model_.settings(), data_->tooClose(index))) return face;
+    return model_.cbf().rowFace(State::Zero(), data_->reference_inputs[k], p,
+                                model_.settings().cbf_rate, data_->floorOf(index),
+                                data_->row_face, model_.settings().corner_face_margin, true);
+  }
+
   std::size_t cell(int k, int point) const {
     return static_cast<std::size_t>(k) * max_points_ + point;
   }
@@ -408,7 +427,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     for (int k = 0; k < n_; ++k) {
       for (int i = 0; i < points; ++i) {
         const Point2& p = data_->obstacles[i];
-        const int face = rowFace(rollout_, inputs_, k, i);
+        const int face = searchFace(k, i, rowFace(rollout_, inputs_, k, i));
         const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i));
         if (r < settings_.working_set_margin) {
           face_mask_[cell(k, i)] = static_cast<std::uint8_t>(1u << face);
@@ -419,17 +438,25 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
   }
 
-  // SLSQP sees row (k, i) as r >= b_i. At u = 0 every row of point i is gamma (h_0 - h_floor),
-  // so b_i = min(backoff, gamma (h_0 - h_floor) / 2) keeps u = 0 strictly inside every row
-  // SLSQP sees. A point already within the safety margin has h_floor = h_0 and b_i = 0: with
-  // the full backoff its step-0 row would demand moving away from it (dh/dt >= backoff), and
-  // two such points on opposite faces (a walker between two walls) make that demand, and the
-  // whole inner problem, infeasible.
+  // SLSQP sees row (k, i) as r >= b_i. At u = 0 a row of point i on face j is
+  // gamma (h_j(x_0) - h_floor), so b_i = min(backoff, gamma (h_min - h_floor) / 2), h_min the
+  // smallest face value that still reaches the floor (the faces a row may take), keeps u = 0
+  // strictly inside every row SLSQP sees. A point already within the safety margin has
+  // h_floor = h_0 and b_i = 0 (so has a point beside a corner, whose floor is its smaller face
+  // value): with the full backoff its step-0 row would demand moving away from it
+  // (dh/dt >= backoff), and two such points on opposite faces (a walker between two walls)
+  // make that demand, and the whole inner problem, infeasible.
   void setPointBackoffs(int points) {
     const double gamma = model_.settings().cbf_rate;
     for (int i = 0; i < points; ++i) {
-      const double h0 = model_.cbf().barrier(data_->obstacles[i]);
-      const double room = 0.5 * gamma * (h0 - data_->floorOf(i));
+      const auto index = static_cast<std::size_t>(i);
+      const double floor = data_->floorOf(index);
+      const auto h = model_.cbf().faceValues(data_->obstacles[index]);
+      double h_min = *std::max_element(h.begin(), h.end());
+      for (double hj : h) {
+        if (hj >= floor) h_min = std::min(h_min, hj);
+      }
+      const double room = 0.5 * gamma * (h_min - floor);
       point_backoff_[i] = std::max(0.0, std::min(settings_.constraint_backoff, room));
     }
   }
@@ -870,13 +897,15 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // Every working cell takes the face its point has at rest (x_k = 0 for all k). At rest every
-  // row is gamma (h_j - h_floor), so both RowFace rules pick the largest face there.
+  // row is gamma (h_j - h_floor), so both RowFace rules pick the largest face there; a
+  // too-close near end beside a corner, separated by both faces at its floor, takes
+  // searchFace().
   void refaceAtRest(int points) {
     const FootprintCbf& cbf = model_.cbf();
     for (int i = 0; i < points; ++i) {
-      const std::uint8_t bit =
-          static_cast<std::uint8_t>(1u << cbf.activeFace(data_->obstacles[i]));
+      const int at_rest = cbf.activeFace(data_->obstacles[i]);
       for (int k = 0; k < n_; ++k) {
+        const std::uint8_t bit = static_cast<std::uint8_t>(1u << searchFace(k, i, at_rest));
         std::uint8_t& mask = face_mask_[cell(k, i)];
         if (mask != 0) {
           mask = bit;

@@ -191,6 +191,7 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   nearest_in_voxel_.reserve(kInitialPointCapacity);
   candidates_.reserve(kInitialPointCapacity);
   obstacles_.reserve(static_cast<std::size_t>(settings.max_points));
+  obstacle_too_close_.reserve(static_cast<std::size_t>(settings.max_points));
   near_kept_.reserve(kInitialPointCapacity);
   kept_too_close_dir_.reserve(kInitialPointCapacity);
   spaced_.reserve(kInitialPointCapacity);
@@ -371,6 +372,7 @@ void ScanFusion::clear() {
   too_close_dir_.clear();
   far_ends_.clear();
   obstacles_.clear();
+  obstacle_too_close_.clear();
   thinned_ = true;
   oldest_stamp_s_ = std::numeric_limits<double>::quiet_NaN();
   scans_since_clear_ = 0;
@@ -384,6 +386,7 @@ const PointList& ScanFusion::obstacles() {
 void ScanFusion::thin() {
   thinned_ = true;
   obstacles_.clear();
+  obstacle_too_close_.clear();
   if (fused_.empty()) return;
 
   // Per voxel, the point nearest to the footprint (ties: the earlier point).
@@ -487,7 +490,11 @@ void ScanFusion::thin() {
     }
   }
   for (std::size_t i = 0; i < spaced_.size(); ++i) {
-    if (selected_[i]) obstacles_.push_back(spaced_[i]);
+    if (selected_[i]) {
+      obstacles_.push_back(spaced_[i]);
+      const Eigen::Vector2d& dir = kept_too_close_dir_[i];
+      obstacle_too_close_.push_back(dir.x() != 0.0 || dir.y() != 0.0 ? 1 : 0);
+    }
   }
   counters_.points_out += obstacles_.size();
 }

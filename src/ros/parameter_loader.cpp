@@ -171,6 +171,8 @@ std::vector<Entry> table() {
        [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.row_face)); }},
       doubleEntry("ocp/corner_face_margin",
                   [](NodeConfig& c) -> double& { return c.cbmpc.ocp.corner_face_margin; }),
+      doubleEntry("ocp/near_end_beam_angle",
+                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.near_end_beam_angle; }),
       inputPenaltyEntry("ocp/effort_term",
                         [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.effort_term; }),
       inputPenaltyEntry("ocp/jerk_term",

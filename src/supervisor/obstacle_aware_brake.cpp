@@ -114,7 +114,7 @@ BrakeDecision ObstacleAwareBrake::decide(const PointList& points, const Input& p
   const Input u2 = clamp(previous2);
   floors_.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    floors_[i] = std::min(cbf_.barrier(points[i]), settings_.ocp.safety_margin);
+    floors_[i] = restFloor(cbf_, points[i], settings_.ocp);
   }
   BrakeDecision best;
   best.min_margin = -std::numeric_limits<double>::infinity();

@@ -186,7 +186,7 @@ double StoppingGuard::stoppableFraction(const PointList& surface_points, const I
   for (const Point2& p : surface_points) {
     const double h = cbf_.barrier(p);
     if (!std::isfinite(h)) continue;  // the fusion hands over finite points only
-    const double floor = std::min(h, settings_.ocp.safety_margin);
+    const double floor = restFloor(cbf_, p, settings_.ocp);
     if (h - r > floor) continue;  // out of reach of the whole command, so of any part of it
     candidates_.push_back(p);
     candidate_h_.push_back(h);

@@ -445,6 +445,58 @@ TEST(FootprintCbf, RowFaceTrustsTheStartFaceWithinTheCornerMargin) {
   EXPECT_EQ(cbf.rowFace(moved_left, back_right, p, 1.0, kFloor, RowFace::kLargestValue), 3);
 }
 
+TEST(FootprintCbf, BesideACornerEitherFaceHoldsATooCloseNearEndAtItsSmallerFaceValue) {
+  // a = 0.45, b = 0.40, gamma = 1, safety margin 0.01, corner margin 0.02, beam angle 15 deg.
+  const FootprintCbf cbf = defaultCbf();
+  constexpr double kSafety = 0.01;
+  constexpr double kCorner = 0.02;
+  constexpr double kAngle = 0.2618;
+  // A too-close near end 1 mm from the front-right corner on a beam 40 deg from the right face's
+  // line: h_front = 0.00077, h_right = 0.00064 (hand-computed, rounded); 0.64 >= tan(15 deg)
+  // 0.77 = 0.206.
+  const Point2 near_end(0.45077, -0.40064);
+  EXPECT_TRUE(cbf.besideCorner(near_end, kCorner, kAngle));
+  EXPECT_NEAR(cbf.barrierFloor(near_end, kSafety, true), 0.00064, kTol);
+  EXPECT_NEAR(cbf.barrierFloor(near_end, kSafety, false), 0.00077, kTol);  // h_0, capped
+  // Sliding forward at 0.1 m/s from x_0: row_front = -0.1 + (0.00077 - 0.00064) = -0.09987,
+  // row_right = 0 + (0.00064 - 0.00064) = 0: the right face holds it when either face may.
+  const Input forward(0.1, 0.0, 0.0);
+  const double floor = cbf.barrierFloor(near_end, kSafety, true);
+  EXPECT_NEAR(cbf.row(State::Zero(), forward, near_end, 0, 1.0, floor), -0.09987, kTol);
+  EXPECT_NEAR(cbf.row(State::Zero(), forward, near_end, 3, 1.0, floor), 0.0, kTol);
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, near_end, 1.0, floor, RowFace::kLargestRow,
+                        kCorner, true), 3);
+  // Otherwise (a measured point there) the larger face with its own floor.
+  EXPECT_EQ(cbf.rowFace(State::Zero(), forward, near_end, 1.0, 0.00077, RowFace::kLargestRow,
+                        kCorner, false), 0);
+  // A beam 10 deg from the right face's line (h_front = 0.000985, h_right = 0.000174 < 0.206
+  // 0.985): the larger face only, whose row stops the slide.
+  EXPECT_FALSE(cbf.besideCorner(Point2(0.450985, -0.400174), kCorner, kAngle));
+  EXPECT_TRUE(cbf.besideCorner(Point2(0.450985, -0.400174), kCorner, 0.0));
+  // Farther from the corner than the margin (5.4 cm ahead, 2.8 cm beside), beside a face, inside.
+  EXPECT_FALSE(cbf.besideCorner(Point2(0.504, -0.428), kCorner, kAngle));
+  EXPECT_FALSE(cbf.besideCorner(Point2(0.455, 0.0), kCorner, 0.0));
+  EXPECT_FALSE(cbf.besideCorner(Point2(0.44, 0.1), kCorner, 0.0));
+  EXPECT_NEAR(cbf.barrierFloor(Point2(0.44, 0.1), kSafety, false), -0.01, kTol);
+  // 1.5 cm out along the corner's diagonal: both faces 1.06 cm, floor the safety margin.
+  EXPECT_TRUE(cbf.besideCorner(Point2(0.4606, -0.4106), kCorner, kAngle));
+  EXPECT_NEAR(cbf.barrierFloor(Point2(0.4606, -0.4106), kSafety, true), kSafety, kTol);
+  // The controller's rule: only a too-close near end, and only where the rows may take the
+  // smaller face.
+  iwander_cbmpc::OcpSettings ocp;
+  ocp.row_face = iwander_cbmpc::RowFace::kLargestRow;
+  EXPECT_TRUE(eitherFaceHolds(cbf, near_end, ocp, true));
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, false));
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, true), 0.00064, kTol);
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, false), 0.00077, kTol);
+  ocp.near_end_beam_angle = std::atan(1.0);  // pi/4: the larger face only (no tie here)
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, true));
+  ocp.near_end_beam_angle = 0.2618;
+  ocp.row_face = iwander_cbmpc::RowFace::kLargestValue;
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, true));
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, true), 0.00077, kTol);
+}
+
 TEST(FootprintCbf, RowFaceAtAMovedPoseReadsTheFacesThere) {
   // Pose (0.1, 0, 0): start-frame point (0.57, 0.41) is O = (0.47, 0.41) in that body frame.
   const FootprintCbf cbf = defaultCbf();

@@ -29,6 +29,7 @@ OcpRecord sampleRecord() {
   d.obstacles.emplace_back(0.45 + 1e-12, 0.4);
   d.obstacles.emplace_back(-1.0 / 7.0, 2.5);
   d.barrier_floor = {1e-12, 0.01};
+  d.too_close = {1, 0};
   for (int k = 0; k < kN; ++k) r.warm.emplace_back(0.25, -0.01, std::sqrt(2.0) * k);
   return r;
 }
@@ -63,6 +64,7 @@ TEST(OcpRecord, RoundTripIsExact) {
     EXPECT_EQ(b.data.obstacles[i], a.data.obstacles[i]);
   }
   EXPECT_EQ(b.data.barrier_floor, a.data.barrier_floor);
+  EXPECT_EQ(b.data.too_close, a.data.too_close);
   EXPECT_EQ(b.warm, a.warm);
   EXPECT_EQ(written(b), written(a));
 }
@@ -85,6 +87,27 @@ std::string withToken(std::string text, const std::string& key, const std::strin
   return text.replace(start, end - start, token);
 }
 
+TEST(OcpRecord, AVersion1RecordReadsWithoutTooCloseFlags) {
+  // Version 1 wrote "x y floor" per obstacle and no flag: every point reads as measured.
+  std::string text = written(sampleRecord());
+  text.replace(0, std::string("cbmpc-ocp-record 2").size(), "cbmpc-ocp-record 1");
+  const std::size_t obstacles = text.find("\nobstacles 2\n");
+  ASSERT_NE(obstacles, std::string::npos);
+  std::size_t line = obstacles + std::string("\nobstacles 2\n").size();
+  for (int i = 0; i < 2; ++i) {
+    const std::size_t end = text.find('\n', line);
+    const std::size_t space = text.rfind(' ', end);
+    text.erase(space, end - space);  // drop the flag
+    line = text.find('\n', line) + 1;
+  }
+  OcpRecord r;
+  std::string error;
+  ASSERT_TRUE(read(text, r, error)) << error;
+  EXPECT_TRUE(r.data.too_close.empty());
+  EXPECT_EQ(r.data.barrier_floor, sampleRecord().data.barrier_floor);
+  EXPECT_FALSE(r.data.tooClose(0));
+}
+
 TEST(OcpRecord, MalformedRecordsAreRefusedWithAReason) {
   const std::string good = written(sampleRecord());
   const auto refused = [](const std::string& text) {
@@ -100,8 +123,14 @@ TEST(OcpRecord, MalformedRecordsAreRefusedWithAReason) {
   EXPECT_TRUE(refused(good.substr(0, good.size() / 2)));       // truncated
   EXPECT_TRUE(refused(good.substr(0, good.rfind("end"))));     // no end
   std::string v = good;
-  v.replace(0, std::string("cbmpc-ocp-record 1").size(), "cbmpc-ocp-record 2");
+  v.replace(0, std::string("cbmpc-ocp-record 2").size(), "cbmpc-ocp-record 3");
   EXPECT_TRUE(refused(v));                                      // unknown version
+  // The too-close flag of the first obstacle (after its floor 1e-12) must be 0 or 1.
+  std::string flag = good;
+  const std::size_t at = flag.find(" 9.9999999999999998e-13 1\n");
+  ASSERT_NE(at, std::string::npos) << good;
+  EXPECT_TRUE(refused(flag.replace(at, std::string(" 9.9999999999999998e-13 1").size(),
+                                   " 9.9999999999999998e-13 2")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "nan")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "inf")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "0.2x")));   // trailing junk

@@ -121,6 +121,10 @@ static std::vector<Mutation> invalidMutations() {
   }
   addDouble(m, "ocp.corner_face_margin", field(&S::ocp, &OcpSettings::corner_face_margin),
             nonneg);
+  addDouble(m, "ocp.near_end_beam_angle", field(&S::ocp, &OcpSettings::near_end_beam_angle),
+            nonneg);
+  m.push_back({"ocp.near_end_beam_angle", "0.8 (> pi/4)",
+               [](CbmpcSettings& s) { s.ocp.near_end_beam_angle = 0.8; }});
   addDouble(m, "ocp.yaw_band", field(&S::ocp, &OcpSettings::yaw_band), Sign::kAnyFinite);
   addDouble(m, "solver.inner_constraint_tolerance",
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);

@@ -150,6 +150,45 @@ TEST(SolverContact, IncompatibleLinearisationEndsTheRunNotTheSolve) {
   expectCleanSolve(solveRecord("clutter_slsqp_incompatible.ocp"), 3);
 }
 
+// Mechanism: in a corridor gap 16 cm wider than the walker, skewed by 0.09 rad, the wall 3.8 cm
+// from the front-right corner and a box 4.5 cm from the rear-left one lie within the corner
+// LiDARs' range_min: their beams read "too close" and the fusion places each such obstacle 1 mm
+// from the sensor along its beam (the near ends, perception/scan_fusion.h). A near end beyond
+// the corner was held by the larger face (its floor was that face's value, the smaller face
+// fell short of it and of the corner margin), and the front face forbids moving on: the walker
+// froze for 80 s while the user pushed 29 N forward (campaign). Fix: a too-close near end
+// within the corner margin of a corner, on a beam at least ocp.near_end_beam_angle from both
+// faces' lines, takes the smaller face value as its floor and may be held by either face
+// (eitherFaceHolds, FootprintCbf::barrierFloor, rowFace), and the search starts each such
+// cell on the face whose row is larger under the admittance reference's input (SlsqpOcpSolver
+// searchFace): at rest the larger face's row is larger, and the plan stayed at 0.3 mm/s. The
+// record's obstacles and too-close flags are the fused points of that state (the walker at
+// rest); the controller computes the floors itself.
+TEST(SolverContact, NearEndsAtACornerInAGapDoNotHoldTheWalker) {
+  const CbmpcSettings s = contactSettings();
+  const OcpRecord record = loadRecord("corridor_gap_near_ends.ocp");
+  CbmpcController controller(s);
+  StepInput in;
+  in.wrench = Wrench(29.0, 2.8, 0.75);  // the user's push in that state
+  in.obstacles = record.data.obstacles;
+  in.too_close = record.data.too_close;
+  const FootprintCbf cbf(s.footprint);
+  int near_corner = 0;
+  for (std::size_t i = 0; i < in.obstacles.size(); ++i) {
+    near_corner += eitherFaceHolds(cbf, in.obstacles[i], s.ocp, record.data.tooClose(i));
+  }
+  EXPECT_GE(near_corner, 2) << "the record should hold near ends that either face may hold";
+  double command = 0.0;
+  for (int step = 0; step < 5; ++step) {
+    const StepResult& r = controller.step(in);
+    ASSERT_EQ(r.outcome, StepOutcome::kSolved) << r.message;
+    EXPECT_LE(r.max_violation, 1e-6);
+    command = r.command.x();
+  }
+  // The walker at rest may move on along the wall (the reference asks for 0.14 m/s at once).
+  EXPECT_GE(command, 0.02);
+}
+
 // The slack formulation remains the answer where the hard problem may have no solution: points
 // inside the footprint with floor 0 (the benchmark's problem) violate their rows even at rest,
 // and one inside the front face and one inside the back face ask to move away from both.

@@ -63,7 +63,7 @@ class FaultChecker(unittest.TestCase):
         self.commands = []  # (monotonic sim time, vx, vy, wz)
         self.actions = []   # (monotonic sim time, action, reason)
         self.fault = []     # (monotonic sim time, active)
-        self.periods = []   # (period stamp, safety action) from cbmpc/period
+        self.periods = []   # (period stamp, safety action, (vx, vy, wz)) from cbmpc/period
         rospy.Subscriber("sim/command_received", TwistStamped, self.on_cmd, queue_size=100)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=100)
         rospy.Subscriber("sim/fault", DiagnosticArray, self.on_fault, queue_size=10)
@@ -95,8 +95,16 @@ class FaultChecker(unittest.TestCase):
 
     def on_period(self, m):
         values = {kv.key: kv.value for kv in m.status[0].values}
+        try:
+            command = tuple(float(v) for v in
+                            values.get("command vx vy wz [m/s m/s rad/s]", "").split())
+        except ValueError:
+            command = ()
+        if len(command) != 3:
+            command = (math.nan, math.nan, math.nan)
         with self.lock:
-            self.periods.append((m.header.stamp.to_sec(), values.get("safety action", "")))
+            self.periods.append((m.header.stamp.to_sec(), values.get("safety action", ""),
+                                 command))
 
     def on_fault(self, m):
         with self.lock:
@@ -182,7 +190,7 @@ class FaultChecker(unittest.TestCase):
         braking = rospy.get_param("~braking", False)
         with self.lock:
             periods = list(self.periods)
-        acted = next((t for t, a in periods if t_start < t <= t_end and a == expect), None)
+        acted = next((t for t, a, _ in periods if t_start < t <= t_end and a == expect), None)
         braking_run = None
         if expect in ("degrade", "brake"):
             self.assertIsNotNone(acted, "no period took the action %s during the fault" % expect)
@@ -191,16 +199,25 @@ class FaultChecker(unittest.TestCase):
             first = next((k for k, c in enumerate(during) if c[0] >= acted - 1e-3), None)
             self.assertIsNotNone(first, "no command received for the period at %.3f s" %
                                  (acted - t_start))
-            previous = during[first - 1] if first > 0 else before[-1]
-            # On failure, the pairing of periods and received commands around the first acting
-            # period says whether the walker or the pairing was wrong.
-            near = [(round(t - t_start, 3), a) for t, a in periods if abs(t - acted) <= 0.3]
+            # The first acting period's command against the period's before it, both as the
+            # controller recorded them (cbmpc/period): under load the simulator can receive
+            # every command a tick late, and pairing periods with received commands would then
+            # compare the period before's command with the one before that.
+            k_acted = next(k for k, p in enumerate(periods) if p[0] == acted)
+            self.assertGreater(k_acted, 0, "no period recorded before the first acting one")
+            own = periods[k_acted][2]
+            previous_period = periods[k_acted - 1]
+            self.assertLess(acted - previous_period[0], 0.15, "a period is missing before %.3f s"
+                            % (acted - t_start))
+            near = [(round(t - t_start, 3), a) + tuple(round(v, 4) for v in c)
+                    for t, a, c in periods if abs(t - acted) <= 0.3]
             received = [tuple(round(v, 4) for v in (c[0] - t_start,) + c[1:])
                         for c in commands if abs(c[0] - acted) <= 0.3]
-            self.assertLessEqual(planar(during[first]), planar(previous) + 1e-4,
+            self.assertLessEqual(planar((acted,) + own),
+                                 planar((previous_period[0],) + previous_period[2]) + 1e-4,
                                  "the first %s command was faster than the one before; periods "
-                                 "(t - start, action) %s; commands received (t - start, vx, vy, "
-                                 "wz) %s" % (expect, near, received))
+                                 "(t - start, action, vx, vy, wz) %s; commands received "
+                                 "(t - start, vx, vy, wz) %s" % (expect, near, received))
             time_to_act = acted - t_start
             rospy.loginfo("fault: time to act %.3f s (limit %.3f s); commands from the last "
                           "before the fault [(t - start, vx, vy, wz)] %s", time_to_act,

@@ -122,6 +122,30 @@ TEST(Campaign, FootprintPathTurnsTheWalkerWhereItMust) {
                                   0.01, 0.05, 1));
 }
 
+// Corridor gaps 16-18 cm wider than the walker, entered skewed 0.06-0.09 rad: the walls come
+// within the corner LiDARs' range_min, read "too close", and their near ends held the walker
+// at the gap for 80 s while the user pushed (episodes 35 and 657 of seed 1 froze so until near
+// ends beside a corner could take either face, core/footprint_cbf.h). A 2 s budget keeps the
+// machine's speed out of it.
+TEST(Campaign, CorridorGapsTheWalkerFitsThroughAreWalkedThrough) {
+  CampaignSettings settings;
+  settings.seed = 1;
+  settings.only = {35, 657};
+  settings.max_solve_time_s = 2.0;
+  const std::vector<EpisodeOutcome> outcomes = runCampaign(settings);
+  ASSERT_EQ(outcomes.size(), 2u);
+  for (const EpisodeOutcome& o : outcomes) {
+    SCOPED_TRACE("episode " + std::to_string(o.episode.index));
+    EXPECT_EQ(o.episode.kind, WorldKind::kCorridor);
+    EXPECT_TRUE(o.cbmpc.reached_goal) << o.cbmpc_unreached;
+    EXPECT_EQ(o.cbmpc_stalls.freezes, 0) << "longest " << o.cbmpc_stalls.longest_freeze_s << " s";
+    EXPECT_EQ(o.cbmpc.collisions, 0);
+    // The margin is kept: passing a near end on the smaller face may not bring the walker
+    // closer than a few millimetres below the 1 cm safety margin.
+    EXPECT_GE(o.cbmpc.min_clearance_m, 0.007);
+  }
+}
+
 TEST(Campaign, RunRejectsAnEpisodeListedTwiceOrBelowOne) {
   CampaignSettings twice;
   twice.only = {3, 5, 3};

@@ -38,6 +38,9 @@ struct StepInput {
   Wrench wrench = Wrench::Zero();        ///< user wrench on the base [N, N, N m]
   Input velocity = Input::Zero();        ///< measured base velocity, body frame [m/s, m/s, rad/s]
   PointList obstacles;                   ///< at most ocp.max_obstacles points [m]
+  /// Empty, or one entry per obstacle: 1 where it is a too-close near end
+  /// (perception::ScanFusion::tooClose(); OcpData::too_close).
+  std::vector<std::uint8_t> too_close;
   /// The last two commands the motors got (u_{-1}, u_{-2}), when the caller keeps the command
   /// history (supervisor/): then it is the only one, and a history other than the controller's
   /// own last command drops the warm start. Unset: the controller's own history.

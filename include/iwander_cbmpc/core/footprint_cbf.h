@@ -34,6 +34,18 @@
 // face that separates the point at the start of the horizon (x_0 = 0): it held the point there,
 // and a point 1 mm in front of a front corner must not lose its front face to a side face that
 // a millimetre of sideways motion makes the larger one (the plan could then not come back).
+// Nor does a too-close near end that starts beyond a corner, within corner_face_margin of it,
+// on a beam at least OcpSettings::near_end_beam_angle from both faces' lines (a LiDAR on the
+// corner read "too close": something lies within range_min along that beam, and the fusion
+// places it 1 mm from the sensor, perception/scan_fusion.h). It is a bound on a surface, not a
+// sample of one: both faces of the corner hold it, each to the point's floor, which for such a
+// point is the smaller of its two face values (barrierFloor()). Held by the larger face, the
+// one that forbids moving on, the near ends of a wall 4 cm beside a corner froze the walker in
+// a corridor gap 16 cm wider than itself. Why the angle: an obstacle that enters range_min on a
+// beam at angle a from the line of the face the walker slides along lies range_min sin(a)
+// beside that line (1.55 cm for 6 cm and 15 deg); a beam closer to the line keeps the larger
+// face and stops the slide. Without the angle the walker slid past clutter with 0.2 mm to
+// spare (campaign). Measured points keep the margin rule and the floor min(h_0, safety_margin).
 #pragma once
 
 #include <array>
@@ -85,11 +97,25 @@ class FootprintCbf {
   double row(const State& x, const Input& u, const Point2& p, int face, double gamma,
              double h_floor) const;
 
+  /// True when the start-frame point p lies beyond a corner (two faces separate it), within
+  /// corner_margin of the footprint (Euclidean distance), and its direction from the corner
+  /// makes at least min_angle [rad] with both faces' lines (smaller face value >= tan(min_angle)
+  /// times the larger one).
+  bool besideCorner(const Point2& p, double corner_margin, double min_angle) const;
+
+  /// h_floor of the start-frame point p outside or inside the footprint, the level below which
+  /// the point may not come (the rest point of step(), settings.h): min(h_0, safety_margin),
+  /// h_0 = barrier(p); with either_face (a point that either face of its corner may hold),
+  /// min(smaller face value, safety_margin), so that both faces separate it by its floor at the
+  /// start.
+  double barrierFloor(const Point2& p, double safety_margin, bool either_face) const;
+
   /// The face whose row is imposed for start-frame point p at pose x and input u.
   /// With kLargestRow j* and the face separating p at x_0 = 0 qualify if they separate the point
-  /// by at least h_floor, any other face by h_floor + corner_margin.
+  /// by at least h_floor, any other face by h_floor + corner_margin; with either_face every
+  /// face that separates it by h_floor qualifies.
   int rowFace(const State& x, const Input& u, const Point2& p, double gamma, double h_floor,
-              RowFace rule, double corner_margin = 0.0) const;
+              RowFace rule, double corner_margin = 0.0, bool either_face = false) const;
 
   /// Partial derivatives of row() with respect to x (3) and u (3).
   void rowGradient(const State& x, const Input& u, const Point2& p, int face, double gamma,
@@ -100,5 +126,17 @@ class FootprintCbf {
   double half_width_;
   std::array<double, kFaceCount> offsets_;
 };
+
+/// Whether step() lets either face of its corner hold the start-frame point p: a too-close near
+/// end (too_close) besideCorner(p, ocp.corner_face_margin, ocp.near_end_beam_angle), with
+/// ocp.row_face kLargestRow.
+bool eitherFaceHolds(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
+                     bool too_close);
+
+/// The floor step() gives the start-frame point p: cbf.barrierFloor(p) with ocp.safety_margin
+/// and eitherFaceHolds(). One rule for the controller, the supervisor's exact check, its
+/// obstacle-aware brake and its stopping guard (the last two see measured points only).
+double restFloor(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
+                 bool too_close = false);
 
 }  // namespace iwander_cbmpc

@@ -26,6 +26,7 @@
 // points of a step; we use one slack per step as its Eq. (12b) writes.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
@@ -59,7 +60,13 @@ struct OcpData {
   double yaw_band = -1.0;
   std::vector<double> yaw_rate_reference;
 
+  /// 1 where obstacles[i] is a too-close near end (perception/scan_fusion.h: something within
+  /// a LiDAR's range_min along a beam, placed 1 mm from the sensor); same length as obstacles,
+  /// or empty for none. Near a corner either face holds such a point (footprint_cbf.h).
+  std::vector<std::uint8_t> too_close;
+
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
+  bool tooClose(std::size_t i) const { return !too_close.empty() && too_close[i] != 0; }
 };
 
 /// The reference of the deviation terms from the admittance model's N velocities at steps

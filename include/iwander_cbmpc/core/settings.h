@@ -87,8 +87,19 @@ struct OcpSettings {
   /// the larger face (a door jamb 2 mm beside the walker's side, seen 10 cm apart until the
   /// finer near-field points appear). With 0 the walker drove at such a jamb at 0.5 m/s and met
   /// it (3 collisions in the 1000-episode campaign); 2 cm keeps the paper's face there. The face
-  /// that separates a point at the start of the horizon needs no margin (footprint_cbf.h).
+  /// that separates a point at the start of the horizon needs no margin, nor does a point that
+  /// starts within this distance of a corner, whose floor is then its smaller face value
+  /// (footprint_cbf.h: the near field, and a corner LiDAR's too-close near ends, are dense).
   double corner_face_margin = 0.02;
+  /// A too-close near end (a LiDAR on a corner read "too close" on that beam) within
+  /// corner_face_margin of the corner is held by either face of the corner when its beam makes at
+  /// least this angle with both faces' lines [rad], else by the larger face only (0.2618 = 15
+  /// deg; pi/4 keeps the larger face always). Not in the paper. An obstacle that enters a
+  /// LiDAR's range_min on such a beam lies at least range_min sin(angle) beside the face the
+  /// walker slides along (1.55 cm for 6 cm); beams closer to that line stop the slide. With
+  /// pi/4 near ends of a wall 4 cm beside a corner froze the walker in corridor gaps 16 cm
+  /// wider than itself; with 0 it slid past clutter with 0.2 mm to spare (footprint_cbf.h).
+  double near_end_beam_angle = 0.2618;
   /// What the effort weight R penalises in step() (InputPenalty). The paper's text reads both
   /// ways; reference_deviation makes the walker as heavy as its admittance model and no heavier
   /// (docs/transparency.md). solve() takes the terms from its OcpData: the solver benchmark keeps

@@ -219,6 +219,10 @@ class ScanFusion {
   /// nearest facing each side, then the nearest of the rest. Thinning runs here, and only when
   /// points were added since the last call.
   const PointList& obstacles();
+  /// One entry per point of the last obstacles(): 1 where it is a too-close near end (see the
+  /// file comment), which the controller may hold on either face of a corner
+  /// (core/footprint_cbf.h).
+  const std::vector<std::uint8_t>& obstacleTooClose() const { return obstacle_too_close_; }
 
   /// Every point that entered thinning (valid, self hits removed), base frame [m]: for RViz.
   const PointList& fused() const { return fused_; }
@@ -275,6 +279,7 @@ class ScanFusion {
   std::vector<int> spaced_side_;          ///< its side (argmax face)
   std::vector<std::uint8_t> selected_;    ///< per spaced point: handed to the controller
   PointList obstacles_;
+  std::vector<std::uint8_t> obstacle_too_close_;  // parallel to obstacles_
   bool thinned_ = true;
   double oldest_stamp_s_;
   int scans_since_clear_ = 0;
