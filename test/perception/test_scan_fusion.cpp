@@ -234,6 +234,10 @@ TEST(ScanFusion, MinusInfinityIsAnObstacleNextToTheSensor) {
   const PointList& obstacles = fusion.obstacles();
   ASSERT_EQ(obstacles.size(), 2u);
   expectPoint(obstacles[0], 0.45, -0.401);  // and it is the nearest one
+  // Each obstacle says whether it is such a near end (the controller's faces depend on it).
+  ASSERT_EQ(fusion.obstacleTooClose().size(), obstacles.size());
+  EXPECT_EQ(fusion.obstacleTooClose()[0], 1);
+  EXPECT_EQ(fusion.obstacleTooClose()[1], 0);
   // The stopping guard's surface points: the far end, range_min out (the obstacle is somewhere
   // between the two ends), and the measured point; not the near end.
   PointList surface;
