@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "iwander_cbmpc/core/admittance_reference.h"
 #include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/core/variable_admittance.h"
 
@@ -55,6 +56,36 @@ TEST(VariableAdmittance, NoObstaclesStepIsImplicitEulerPerChannel) {
   // (M v + T F) / (M + T D) with M = D = 20, T = 0.1: denominator 22.
   const Input expected((4.0 + 1.0) / 22.0, (-2.0 + 0.5) / 22.0, (6.0 + 0.2) / 22.0);
   expectInputNear(ac.step(v, f, {}, kStep), expected, kTol);
+}
+
+TEST(VariableAdmittance, InFreeSpaceItIsTheSampledModelOfAHeavierMass) {
+  // The implicit-Euler pole 1 / (1 + T D / M) is the exact pole exp(-T D / M_eff) of
+  // M_eff = T D / ln(1 + T D / M) = 20.98 for M = D = 20 (4.9 % heavier): the AC's lower jerk
+  // in the transparency benchmark is this mass, not smoothing of its own. The CB-MPC commands
+  // the sampled model of M itself (test_effort_term).
+  const auto ac = makeAc();
+  AdmittanceSettings heavier;
+  for (int j = 0; j < 3; ++j) {
+    heavier.mass[j] = kStep * heavier.damping[j] / std::log1p(kStep * heavier.damping[j] /
+                                                               heavier.mass[j]);
+  }
+  EXPECT_NEAR(heavier.mass.x(), 20.984, 1e-3);
+  Input v_ac(0.2, -0.1, 0.3);
+  Input v_model = v_ac;
+  const Wrench f(10.0, 5.0, 2.0);
+  for (int k = 0; k < 30; ++k) {
+    v_ac = ac.step(v_ac, f, {}, kStep);
+    v_model = admittanceVelocity(heavier, f, v_model, kStep, 1);
+    expectInputNear(v_ac, v_model, 1e-6);  // RK4's own error at T D / M = 0.1
+  }
+  // Against the model of M itself the AC lags by about 5 % of the step response.
+  const Input v_true = admittanceVelocity(AdmittanceSettings(), f, Input::Zero(), kStep, 5);
+  const Input v_ac5 = [&] {
+    Input v = Input::Zero();
+    for (int k = 0; k < 5; ++k) v = ac.step(v, f, {}, kStep);
+    return v;
+  }();
+  EXPECT_LT(v_ac5.x(), 0.98 * v_true.x());
 }
 
 TEST(VariableAdmittance, SaturatedPointStraightAheadAddsFullProjection) {
