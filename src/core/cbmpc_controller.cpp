@@ -92,6 +92,7 @@ void CbmpcController::reset() {
   previous_input_.setZero();
   previous_input2_.setZero();
   std::fill(warm_.begin(), warm_.end(), Input::Zero());
+  model_yaw_rate_valid_ = false;
   // Field by field, so that the reserved buffers keep their capacity.
   result_.command.setZero();
   result_.outcome = StepOutcome::kFallback;
@@ -109,11 +110,44 @@ void CbmpcController::recordAppliedCommand(const Input& applied) {
   previous_input2_ = previous_input_;
   previous_input_ = applied.allFinite() ? applied : Input::Zero();
   std::fill(warm_.begin(), warm_.end(), Input::Zero());
+  model_yaw_rate_valid_ = false;
 }
 
 void CbmpcController::replaceLastCommand(const Input& applied) {
   previous_input_ = applied.allFinite() ? applied : Input::Zero();
   std::fill(warm_.begin(), warm_.end(), Input::Zero());
+  model_yaw_rate_valid_ = false;
+}
+
+bool CbmpcController::yawFollowsModel(const Input& measured) const {
+  // The reference starts from the measured velocity so that it cannot wind up behind an
+  // obstacle that holds the walker (admittance_reference.h). Where nothing holds the yaw, that
+  // start lets the plan postpone the user's turn for ever: at rest the first step's yaw rate is
+  // only T tau / M (a few mrad/s), a plan short of forward progress gives it up for a little
+  // more, and next period the reference starts from the same zero (the walker crept skewed
+  // into corridor gaps and froze there with the user turning it). So the yaw starts from the
+  // model's own state, one period on from the last reference, when (a) the last command was
+  // this controller's and reached the motors unchanged, (b) the base turned as commanded, and
+  // (c) turning at the model's rate alone is admissible now: every point's CBF row holds on a
+  // face that may hold it. Otherwise, and in translation always, the start is measured.
+  // Only with the deviation effort term, whose walker is its model where free: the literal
+  // term's walker lags its model everywhere by design (docs/transparency.md), and the paper's
+  // reading of it, a reference from the current velocity, is kept as it is.
+  if (settings_.ocp.effort_term != InputPenalty::kReferenceDeviation) return false;
+  if (!model_yaw_rate_valid_ || !std::isfinite(model_yaw_rate_)) return false;
+  if (!(std::abs(measured.z() - previous_input_.z()) <= kYawFollowTolerance)) return false;
+  const Input turn(0.0, 0.0, model_yaw_rate_);
+  const FootprintCbf& cbf = model_.cbf();
+  const double gamma = settings_.ocp.cbf_rate;
+  for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
+    const Point2& p = data_.obstacles[i];
+    const double floor = data_.barrier_floor[i];
+    const int face = cbf.rowFace(State::Zero(), turn, p, gamma, floor, settings_.ocp.row_face,
+                                 settings_.ocp.corner_face_margin,
+                                 eitherFaceHolds(cbf, p, settings_.ocp, data_.tooClose(i)));
+    if (!(cbf.row(State::Zero(), turn, p, face, gamma, floor) >= 0.0)) return false;
+  }
+  return true;
 }
 
 bool CbmpcController::invalidObstacles(const PointList& points) {
@@ -138,7 +172,10 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     const Input& u1 = (*input.applied_history)[0];
     const Input& u2 = (*input.applied_history)[1];
     // The warm start is this controller's own plan shifted: it assumed its command was applied.
-    if (!(u1 == previous_input_)) std::fill(warm_.begin(), warm_.end(), Input::Zero());
+    if (!(u1 == previous_input_)) {
+      std::fill(warm_.begin(), warm_.end(), Input::Zero());
+      model_yaw_rate_valid_ = false;
+    }
     previous_input_ = u1.allFinite() ? u1 : Input::Zero();
     previous_input2_ = u2.allFinite() ? u2 : Input::Zero();
   }
@@ -153,14 +190,26 @@ const StepResult& CbmpcController::step(const StepInput& input) {
   }
 
   if (invalid) {
+    model_yaw_rate_valid_ = false;
     brakeOnInvalidInput(previous_input_, previous_input2_);
   } else {
-    admittanceReference(settings_.admittance, input.wrench, input.velocity, settings_.ocp.step_s,
-                        n, data_.reference, &reference_velocities_);
-    data_.previous_input = previous_input_;
-    data_.previous_input2 = previous_input2_;
     data_.obstacles = input.obstacles;
     data_.too_close = input.too_close;
+    // Every point is kept at the safety margin; one already closer (or inside the footprint)
+    // may not come closer (footprint_cbf.h, settings.h).
+    data_.barrier_floor.resize(data_.obstacles.size());
+    for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
+      data_.barrier_floor[i] =
+          restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.tooClose(i));
+    }
+    Input start_velocity = input.velocity;
+    if (yawFollowsModel(input.velocity)) start_velocity.z() = model_yaw_rate_;
+    admittanceReference(settings_.admittance, input.wrench, start_velocity, settings_.ocp.step_s,
+                        n, data_.reference, &reference_velocities_);
+    model_yaw_rate_ = reference_velocities_[0].z();
+    model_yaw_rate_valid_ = true;
+    data_.previous_input = previous_input_;
+    data_.previous_input2 = previous_input2_;
     data_.row_face = settings_.ocp.row_face;
     data_.effort_term = settings_.ocp.effort_term;
     data_.jerk_term = settings_.ocp.jerk_term;
@@ -174,13 +223,6 @@ const StepResult& CbmpcController::step(const StepInput& input) {
     data_.yaw_band = settings_.ocp.yaw_band;
     data_.yaw_rate_reference.resize(n);
     for (int k = 0; k < n; ++k) data_.yaw_rate_reference[k] = reference_velocities_[k].z();
-    // Every point is kept at the safety margin; one already closer (or inside the footprint)
-    // may not come closer (footprint_cbf.h, settings.h).
-    data_.barrier_floor.resize(data_.obstacles.size());
-    for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
-      data_.barrier_floor[i] =
-          restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.tooClose(i));
-    }
     solveAndCheck(warm_, previous_input_, previous_input2_);
     if (result_.outcome != StepOutcome::kFallback && solution_.anchor_plan &&
         solution_.status == SolveStatus::kTimeLimit) {
@@ -195,6 +237,7 @@ const StepResult& CbmpcController::step(const StepInput& input) {
 
   if (result_.outcome == StepOutcome::kFallback) {
     std::fill(warm_.begin(), warm_.end(), Input::Zero());
+    model_yaw_rate_valid_ = false;
   } else {
     // The warm start of the next step: this plan shifted by one step, last input repeated.
     for (int k = 0; k + 1 < n; ++k) warm_[k] = result_.plan[k + 1];

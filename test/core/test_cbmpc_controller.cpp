@@ -503,8 +503,10 @@ TEST(CbmpcController, ClosedLoopAlongAWallKeepsTheMarginAndMoves) {
       EXPECT_GT(run.end.x(), 2.0);  // at the free push's pace (2.6 m)
       EXPECT_LT(std::abs(run.end.z()), 0.01);
     } else {
-      EXPECT_LT(run.end.x(), 1.0);  // creeps (0.8 m), turning into the wall
-      EXPECT_GT(run.end.z(), 0.1);
+      // Creeps (0.8 m), turning into the wall (0.06 rad: the reference's yaw starts from the
+      // model's, 0 without torque, so the optimiser's own turn is not carried on as the user's).
+      EXPECT_LT(run.end.x(), 1.0);
+      EXPECT_GT(run.end.z(), 0.04);
     }
   }
 }
@@ -568,4 +570,67 @@ TEST(CbmpcController, NeverTurnsAgainstTheUsersTorque) {
   }
   EXPECT_LE(r.max_violation, 1e-6);
   EXPECT_GE(r.min_predicted_barrier, s.ocp.safety_margin - 1e-6);
+}
+
+namespace {
+
+// Closed loop in yaw only: the user turns the walker with `torque` for `steps` periods, the
+// base turns as measured_of(command) says; returns the commands' yaw rates.
+std::vector<double> turnFor(CbmpcController& c, double torque, const PointList& points, int steps,
+                            double (*measured_of)(double)) {
+  std::vector<double> yaw;
+  StepInput in;
+  in.wrench = Wrench(0.0, 0.0, torque);
+  in.obstacles = points;
+  for (int k = 0; k < steps; ++k) {
+    in.velocity = Input(0.0, 0.0, measured_of(c.previousCommand().z()));
+    const StepResult& r = c.step(in);
+    EXPECT_NE(r.outcome, StepOutcome::kFallback) << "step " << k << ": " << r.message;
+    yaw.push_back(r.command.z());
+  }
+  return yaw;
+}
+
+double turnsAsCommanded(double command) { return command; }
+double heldByHand(double) { return 0.0; }
+
+}  // namespace
+
+TEST(CbmpcController, TheYawReferenceDoesNotWindUpWhileATurnIsHeld) {
+  // A point 5 mm ahead of the front face near its right end and one 5 mm behind the back face
+  // near its left end: a left turn swings the first end forward and the second backward, so
+  // at their floors (min(h, margin) = h) a left turn needs the walker to back up and to advance
+  // at once: it is held. The user holds 2 N m for 3 s. Were the reference's yaw started from the model's own state, it
+  // would have wound up to tau / D (1 - e^-3) = 0.095 rad/s and the walker would lurch by that
+  // much when released; started from the measured yaw rate (0), the first free command is the
+  // model's first step from rest, T tau / M = 0.01 rad/s.
+  const CbmpcSettings s = relaxedSettings();
+  const double torque = 2.0;
+  const PointList held = {Point2(s.footprint.half_length + 0.005, -s.footprint.half_width + 0.05),
+                          Point2(-s.footprint.half_length - 0.005, s.footprint.half_width - 0.05)};
+  CbmpcController c(s);
+  const std::vector<double> while_held = turnFor(c, torque, held, 30, turnsAsCommanded);
+  for (double w : while_held) EXPECT_LE(w, s.ocp.yaw_band + 1e-6);
+  const std::vector<double> released = turnFor(c, torque, {}, 1, turnsAsCommanded);
+  const double two_steps =
+      admittanceVelocity(s.admittance, Wrench(0, 0, torque), Input::Zero(), s.ocp.step_s, 2).z();
+  EXPECT_LE(released[0], 1.05 * two_steps);
+  EXPECT_GT(released[0], 0.0);
+}
+
+TEST(CbmpcController, TheYawReferenceFollowsTheModelOnlyWhileTheBaseTurnsAsCommanded) {
+  // Free space, 2 N m. A base that turns as commanded gets the model's yaw rate: after 3 s
+  // tau / D (1 - e^-3) = 0.095 rad/s. A base held by hand (measured 0) keeps the reference at
+  // the measured start: the command stays near the model's first step (0.01 rad/s) instead of
+  // winding up.
+  const CbmpcSettings s = relaxedSettings();
+  const double torque = 2.0;
+  const double model_3s =
+      admittanceVelocity(s.admittance, Wrench(0, 0, torque), Input::Zero(), s.ocp.step_s, 30).z();
+  CbmpcController free_base(s);
+  EXPECT_NEAR(turnFor(free_base, torque, {}, 30, turnsAsCommanded).back(), model_3s,
+              1e-3 * model_3s);
+  CbmpcController held_base(s);
+  const std::vector<double> held = turnFor(held_base, torque, {}, 30, heldByHand);
+  for (double w : held) EXPECT_LE(w, 0.025);
 }

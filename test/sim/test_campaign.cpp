@@ -122,18 +122,21 @@ TEST(Campaign, FootprintPathTurnsTheWalkerWhereItMust) {
                                   0.01, 0.05, 1));
 }
 
-// Corridor gaps 16-18 cm wider than the walker, entered skewed 0.06-0.09 rad: the walls come
-// within the corner LiDARs' range_min, read "too close", and their near ends held the walker
-// at the gap for 80 s while the user pushed (episodes 35 and 657 of seed 1 froze so until near
-// ends beside a corner could take either face, core/footprint_cbf.h). A 2 s budget keeps the
+// Corridor gaps 12-18 cm wider than the walker, entered skewed 0.06-0.09 rad: the walls come
+// within the corner LiDARs' range_min and read "too close". In episodes 35 and 657 of seed 1
+// their near ends held the walker at the gap for 80 s while the user pushed, unless near ends
+// beside a corner may take either face (core/footprint_cbf.h). In 540 and 792 the walker crept
+// on skewed, the user turning it (0.5-0.8 N m) and the plan postponing the turn, until the wall
+// ahead stopped it 4-15 mm away, unless the reference's yaw starts from the model's own state
+// where nothing holds the turn (CbmpcController::yawFollowsModel). A 2 s budget keeps the
 // machine's speed out of it.
 TEST(Campaign, CorridorGapsTheWalkerFitsThroughAreWalkedThrough) {
   CampaignSettings settings;
   settings.seed = 1;
-  settings.only = {35, 657};
+  settings.only = {35, 657, 540, 792};
   settings.max_solve_time_s = 2.0;
   const std::vector<EpisodeOutcome> outcomes = runCampaign(settings);
-  ASSERT_EQ(outcomes.size(), 2u);
+  ASSERT_EQ(outcomes.size(), 4u);
   for (const EpisodeOutcome& o : outcomes) {
     SCOPED_TRACE("episode " + std::to_string(o.episode.index));
     EXPECT_EQ(o.episode.kind, WorldKind::kCorridor);

@@ -5,9 +5,11 @@
 // Frames and initial condition (the paper leaves both open):
 //  - F_ext = [Fx, Fy, tau_z] is the FT-sensor wrench already mapped into the base frame at the
 //    current control step, and is held constant in that (start) frame over the horizon.
-//  - The integration starts at pose 0 with the robot's CURRENT velocity (base frame). Starting
-//    from the last reference velocity instead would let the reference wind up behind an
-//    obstacle at which the CBF holds the robot, and the walker would lurch when released.
+//  - The integration starts at pose 0 with the velocity the caller gives: the controller gives
+//    the robot's CURRENT velocity (base frame), except for a yaw rate that nothing holds
+//    (CbmpcController::yawFollowsModel). Starting from the last reference velocity everywhere
+//    would let the reference wind up behind an obstacle at which the CBF holds the robot, and
+//    the walker would lurch when released.
 #pragma once
 
 #include "iwander_cbmpc/core/settings.h"

@@ -119,6 +119,14 @@ class CbmpcController {
   bool invalidObstacles(const PointList& points);
   void fillGeometry();
   void setMessage(const char* format, ...) __attribute__((format(printf, 2, 3)));
+  /// Whether this step's reference starts its yaw rate from the model's own state
+  /// (model_yaw_rate_) instead of `measured`; needs data_.obstacles and barrier_floor.
+  bool yawFollowsModel(const Input& measured) const;
+
+  /// The base turned as commanded when its measured yaw rate is within this of the last
+  /// command [rad/s]: one period of the base's 2 rad/s^2 is 0.2 rad/s, and a command the
+  /// base reached reads within the velocity estimate's noise.
+  static constexpr double kYawFollowTolerance = 0.01;
 
   CbmpcSettings settings_;
   OcpModel model_;
@@ -131,6 +139,10 @@ class CbmpcController {
   Input previous_input2_ = Input::Zero();
   /// The admittance model's velocities at steps 1 .. N of this step's reference.
   InputSequence reference_velocities_;
+  /// The admittance model's yaw rate one period on from the last step's reference start, and
+  /// whether the last period was such a step (not a brake, and its command was applied).
+  double model_yaw_rate_ = 0.0;
+  bool model_yaw_rate_valid_ = false;
   InputSequence zero_warm_;
   char message_buffer_[256] = {};
 };

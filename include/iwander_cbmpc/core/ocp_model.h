@@ -16,7 +16,7 @@
 // deviation term x_ref_k is the Euler rollout of u_ref (referenceInputs()). u_{-1}, u_{-2} are
 // the last two applied commands, so k = 0, 1 of the jerk term reach into the past; there the
 // deviation counts as none (u_ref_{-1} = u_{-1}, u_ref_{-2} = u_{-2}): the reference restarts
-// from the measured velocity every step, so a deviation of an earlier step is not one from
+// every step (admittance_reference.h), so a deviation of an earlier step is not one from
 // this reference, and carrying it over (as a trend for the second difference to continue)
 // drove the walker backward, away from a wall it was pushed at. With e = f = 1, u = u_ref
 // costs nothing: in free space the walker is its admittance model. The
