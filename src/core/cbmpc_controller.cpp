@@ -203,7 +203,11 @@ const StepResult& CbmpcController::step(const StepInput& input) {
           restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.tooClose(i));
     }
     Input start_velocity = input.velocity;
-    if (yawFollowsModel(input.velocity)) start_velocity.z() = model_yaw_rate_;
+    if (yawFollowsModel(input.velocity)) {
+      // No faster than the walker can turn: beyond the limit the model would wind up too.
+      const double limit = settings_.ocp.input_limit.z();
+      start_velocity.z() = std::clamp(model_yaw_rate_, -limit, limit);
+    }
     admittanceReference(settings_.admittance, input.wrench, start_velocity, settings_.ocp.step_s,
                         n, data_.reference, &reference_velocities_);
     model_yaw_rate_ = reference_velocities_[0].z();

@@ -634,3 +634,19 @@ TEST(CbmpcController, TheYawReferenceFollowsTheModelOnlyWhileTheBaseTurnsAsComma
   const std::vector<double> held = turnFor(held_base, torque, {}, 30, heldByHand);
   for (double w : held) EXPECT_LE(w, 0.025);
 }
+
+TEST(CbmpcController, TheYawReferenceStartsNoFasterThanTheWalkerCanTurn) {
+  // 40 N m for 3 s asks tau / D (1 - e^-3) = 1.9 rad/s; the walker turns at most 1.5. When the
+  // user lets go, the model's rate decays; started above the limit, the reference would keep
+  // the walker at 1.5 rad/s for about ln(1.9 / 1.5) M / D = 0.24 s longer. Clamped, the first
+  // command after letting go is already below the limit by the model's first decay step.
+  const CbmpcSettings s = relaxedSettings();
+  const double limit = s.ocp.input_limit.z();
+  CbmpcController c(s);
+  const std::vector<double> pushed = turnFor(c, 40.0, {}, 30, turnsAsCommanded);
+  EXPECT_NEAR(pushed.back(), limit, 1e-6);
+  const std::vector<double> released = turnFor(c, 0.0, {}, 1, turnsAsCommanded);
+  const double decayed =
+      admittanceVelocity(s.admittance, Wrench::Zero(), Input(0, 0, limit), s.ocp.step_s, 1).z();
+  EXPECT_LE(released[0], decayed + 1e-3);
+}
