@@ -6,9 +6,11 @@ cmd_vel the node publishes, both LiDAR scans are ray-cast from that pose against
 and the user's push is published as a WrenchStamped in the FT sensor frame. Scenario and
 expectations come from the test file's <param>s; waits are on conditions with timeouts.
 """
+import collections
 import math
 import sys
 import threading
+import time
 import unittest
 
 import rospy
@@ -82,6 +84,11 @@ class ScriptedWalker(unittest.TestCase):
         self.tf = tf2_ros.TransformBroadcaster()  # odom -> base_link from the integrated pose
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd)
         self.diagnostics = {}
+        # The front-right scans this harness really published (steady clock), over the node's
+        # RateMeter window of 50 receipts: on a loaded machine this Python ray caster falls
+        # below 40 Hz, and the node is right to report that.
+        self.front_right_published = collections.deque(maxlen=50)
+        self.published_rate_at_diagnostics = float("nan")
         self.reasons_seen = set()  # every summary /diagnostics gave for the controller
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
         self.start = rospy.get_time()
@@ -101,6 +108,10 @@ class ScriptedWalker(unittest.TestCase):
             if "controller" in status.name:
                 self.diagnostics = {kv.key: kv.value for kv in status.values}
                 self.reasons_seen.add(status.message)
+                with self.lock:
+                    times = list(self.front_right_published)
+                span = times[-1] - times[0] if len(times) >= 2 else 0.0
+                self.published_rate_at_diagnostics = (len(times) - 1) / span if span > 0 else 0.0
 
     def tick(self, event):
         # Integrate over the time that really passed (a starved test process must not move the
@@ -146,6 +157,9 @@ class ScriptedWalker(unittest.TestCase):
             if frame:
                 msg.header.frame_id = frame
             self.pubs[name].publish(msg)
+            if name == "front_right":
+                with self.lock:
+                    self.front_right_published.append(time.monotonic())
         w = WrenchStamped()
         w.header.stamp = now
         lost = self.lose_wrench_tf and elapsed >= self.silence_after >= 0.0
@@ -202,9 +216,16 @@ class ScriptedWalker(unittest.TestCase):
         vx_final = commands[-1][1]
         expected_rate = rospy.get_param("~expect_scan_rate", 0.0)
         if expected_rate > 0.0:
-            # /diagnostics reports the input rates the node sees.
+            # /diagnostics reports the input rate the node sees: the rate this harness published
+            # at (40 Hz when the machine keeps up; below it under load, and then so is the
+            # node's figure), and the harness did publish near the LiDAR rate.
             reported = float(self.diagnostics.get("lidar_front_right scan rate [Hz]", "nan"))
-            self.assertLess(abs(reported - expected_rate), 5.0, "scan rate %s" % reported)
+            published = self.published_rate_at_diagnostics
+            rospy.loginfo("front_right scans published at %.1f Hz, reported %.1f Hz", published,
+                          reported)
+            self.assertLess(abs(reported - published), 5.0,
+                            "scan rate reported %s, published %s" % (reported, published))
+            self.assertGreater(published, 0.5 * expected_rate, "the harness could not publish")
             self.assertEqual(self.diagnostics.get("safety action"), "normal")
         # Whatever the scenario: the footprint never entered a wall, and /diagnostics named
         # the expected reason.
