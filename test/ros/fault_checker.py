@@ -14,7 +14,8 @@ then checks, from the test file's <param>s:
                      (not checked for "normal")
   braking            bool: the walker must come to rest during the fault, decelerating and
                      jerking within the braking limits below
-  decel_limit, jerk_limit   [m/s^2, m/s^3] planar limits of the braking profile (core/braking.h)
+  decel_limit, jerk_limit   [m/s^2, m/s^3] planar limits of the braking profile (core/braking.h),
+                     checked on the controller's per-period commands (cbmpc/period)
   min_speed_before   [m/s] the walker was moving when the fault began
   max_speed_rise     [m/s] for "normal" and spikes: no command during the fault and 1 s after
                      may be faster than the last one before it by more than this (0.15: the
@@ -226,20 +227,40 @@ class FaultChecker(unittest.TestCase):
                            for c in [before[-1]] + during[:first + 2]])
             self.assertLessEqual(time_to_act, rospy.get_param("~max_time_to_act"))
             if braking:
-                rest = next((k for k in range(first, len(during))
-                             if planar(during[k]) < 1e-6 and abs(during[k][3]) < 1e-6), None)
-                self.assertIsNotNone(rest, "did not come to rest during the fault")
-                braking_run = (first, rest)
+                rest = next((k for k in range(k_acted, len(periods))
+                             if periods[k][0] <= t_end + 1e-3
+                             and planar((0.0,) + periods[k][2]) < 1e-6
+                             and abs(periods[k][2][2]) < 1e-6), None)
+                self.assertIsNotNone(rest, "did not come to rest during the fault; periods "
+                                     "(t - start, action, vx, vy, wz) %s" % near)
+                braking_run = (k_acted, rest)
 
         if braking_run is not None:
-            # One command per period, checked per channel like the profile, with a small
-            # tolerance for the float round trip of the message. The profile's first step may
-            # cut a positive acceleration at once (braking never adds speed), so the jerk limit
-            # is checked from the step after the first braking one.
+            # The profile is read off the controller's own per-period record (cbmpc/period),
+            # one command per period: the simulator's record of received commands is the same
+            # sequence on an idle machine, but under load two commands can land in one tick
+            # and only the later one is recorded, which would read as twice the deceleration.
+            # What the simulator received is then checked to be made of those commands.
+            # Checked per channel like the profile, with a small tolerance for the float round
+            # trip of the message. The profile's first step may cut a positive acceleration at
+            # once (braking never adds speed), so the jerk limit is checked from the step after
+            # the first braking one.
             first, rest = braking_run
-            series = ([during[first - 1]] if first > 0 else [before[-1]]) + during[first:rest + 1]
+            series = [(t,) + c for t, _, c in periods[first - 1:rest + 1]]
+            gaps = [series[k][0] - series[k - 1][0] for k in range(1, len(series))]
+            self.assertTrue(all(g < 0.15 for g in gaps),
+                            "a period is missing from the braking run: gaps %s" % gaps)
             rospy.loginfo("fault: braking series %s",
                           [tuple(round(v, 4) for v in c[1:]) for c in series])
+            # A command can arrive a tick or two late: the received ones are looked up among
+            # the periods from two before the run.
+            commanded = [(t,) + c for t, _, c in periods[max(0, first - 3):rest + 1]]
+            received = [c for c in commands if series[1][0] - 1e-3 <= c[0] <= series[-1][0] + 1e-3]
+            for c in received:
+                self.assertTrue(any(all(abs(c[d] - p[d]) <= 1e-4 for d in (1, 2, 3))
+                                    for p in commanded),
+                                "the simulator received %s, which no braking period commanded"
+                                % (c,))
             decel = max([abs(series[k][d] - series[k - 1][d]) / PERIOD
                          for k in range(1, len(series)) for d in (1, 2)] + [0.0])
             jerk = max([abs(series[k][d] - 2 * series[k - 1][d] + series[k - 2][d]) / PERIOD ** 2
