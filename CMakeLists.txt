@@ -90,7 +90,7 @@ iwander_warnings(iwander_cbmpc_perception)
 # harness all run (checks, safety action, deadline, backup, command history) ----------------
 add_library(iwander_cbmpc_supervisor src/supervisor/control_period_supervisor.cpp
   src/supervisor/obstacle_aware_brake.cpp src/supervisor/solve_latency_injection.cpp
-  src/supervisor/stopping_guard.cpp)
+  src/supervisor/status_narrator.cpp src/supervisor/stopping_guard.cpp)
 add_library(iwander_cbmpc::supervisor ALIAS iwander_cbmpc_supervisor)
 target_link_libraries(iwander_cbmpc_supervisor PUBLIC iwander_cbmpc_core iwander_cbmpc_perception)
 set_target_properties(iwander_cbmpc_supervisor PROPERTIES
@@ -131,6 +131,12 @@ if(IWANDER_BUILD_ROS)
   target_link_libraries(cbmpc_simulator_node PRIVATE iwander_cbmpc_sim PkgConfig::ROS)
   set_target_properties(cbmpc_simulator_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_simulator_node)
+  # The replay's player and comparison are scripts: linked beside the nodes, installed with them.
+  file(MAKE_DIRECTORY ${IWANDER_NODE_DIR})
+  foreach(script replay_player.py replay_compare.py)
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/${script} ${IWANDER_NODE_DIR}/${script} SYMBOLIC)
+    install(PROGRAMS scripts/${script} DESTINATION lib/iwander_cbmpc)
+  endforeach()
   file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")
   # The package itself, for rospack, roslaunch and rosrun working from the build tree (what a
   # catkin devel space holds): share/<pkg> with the manifest and links to the launch, config and

@@ -46,6 +46,13 @@
   <exec_depend>rosout</exec_depend>
   <exec_depend>rosbash</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <!-- Recording and replaying a run (sim.launch record:=, replay.launch, scripts/replay_compare.py) -->
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <!-- RViz screenshots under a virtual display (scripts/rviz_screenshots.sh) -->
+  <exec_depend>xvfb</exec_depend>
+  <exec_depend>imagemagick</exec_depend>
+  <exec_depend>rostopic</exec_depend>
   <!-- In a catkin workspace (README): catkin_make_isolated and the ROS_PACKAGE_PATH hook -->
   <exec_depend>catkin</exec_depend>
   <exec_depend>ros_environment</exec_depend>
@@ -61,7 +68,6 @@
   <!-- Tests: GoogleTest, rostest and its Python nodes, the fuzz harnesses (clang + libFuzzer) -->
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rospy</test_depend>
   <test_depend>roscpp_serialization</test_depend>
   <!-- The workspace tests: a foreign roscore and rosnode, rospack -->
   <test_depend>rosnode</test_depend>

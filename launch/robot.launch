@@ -7,15 +7,18 @@
   <arg name="wrench" default="ft_sensor/wrench" doc="WrenchStamped of the trunk-support FT sensor"/>
   <arg name="odom" default="odom" doc="nav_msgs/Odometry of the base (optional)"/>
   <arg name="cmd_vel" default="cmd_vel" doc="geometry_msgs/Twist to the base"/>
-  <arg name="base_frame" default="base_link"/>
-  <arg name="odom_frame" default="odom"/>
-  <arg name="lidar_front_right_frame" default="lidar_front_right"/>
-  <arg name="lidar_rear_left_frame" default="lidar_rear_left"/>
-  <arg name="ft_frame" default="ft_sensor"/>
+  <arg name="base_frame" default="base_link" doc="the footprint's centre, x forward (REP 105)"/>
+  <arg name="odom_frame" default="odom" doc="the odometry frame RViz and the plan are drawn in"/>
+  <arg name="lidar_front_right_frame" default="lidar_front_right"
+       doc="frame_id of the front-right LiDAR's scans"/>
+  <arg name="lidar_rear_left_frame" default="lidar_rear_left"
+       doc="frame_id of the rear-left LiDAR's scans"/>
+  <arg name="ft_frame" default="ft_sensor" doc="frame_id of the FT sensor's wrench"/>
   <arg name="controller" default="cbmpc" doc="cbmpc | admittance"/>
-  <arg name="config" default="$(find iwander_cbmpc)/config/cbmpc_controller.yaml"/>
+  <arg name="config" default="$(find iwander_cbmpc)/config/cbmpc_controller.yaml"
+       doc="the controller's parameters (README: parameters)"/>
   <arg name="publish_mounts" default="true" doc="publish the static LiDAR and FT mounts"/>
-  <arg name="rviz" default="false"/>
+  <arg name="rviz" default="false" doc="start RViz with rviz/iwander_cbmpc.rviz"/>
 
   <!-- Mounts (paper Sec. II-A): LiDARs at the front-right and rear-left corners of the
        0.9 m x 0.8 m footprint, 0.30 m high, yawed so that each 270 deg field looks outward;

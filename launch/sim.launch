@@ -15,11 +15,19 @@
   <arg name="speed_up" default="1.0" doc="simulated seconds per wall-clock second, at most 10"/>
   <arg name="timeout" default="120" doc="the trial ends after this much simulated time [s]"/>
   <arg name="headless" default="false" doc="no RViz, whatever rviz says"/>
-  <arg name="rviz" default="false"/>
+  <arg name="rviz" default="false" doc="start RViz with rviz/iwander_cbmpc.rviz"/>
   <arg name="exit_when_done" default="false" doc="end the launch when the trial ends"/>
   <arg name="summary_file" default="" doc="write the one-line trial summary here"/>
+  <arg name="record" default=""
+       doc="record the run into this rosbag (the drivers' topics, tf, odom and the commands) for replay.launch"/>
 
   <param name="/use_sim_time" value="true"/>
+
+  <!-- What the robot's drivers would publish, and the commands (cmd_vel, and cbmpc/period,
+       which carries each period's command stamped with its time): replay.launch plays it back
+       into the controller and compares the commands. -->
+  <node if="$(eval arg('record') != '')" pkg="rosbag" type="record" name="recorder"
+        args="--output-name=$(arg record) /scan_front_right /scan_rear_left /ft_sensor/wrench /odom /cmd_vel /cbmpc/period /tf /tf_static"/>
 
   <node pkg="iwander_cbmpc" type="cbmpc_simulator_node" name="cbmpc_simulator" output="screen"
         required="true">
@@ -34,16 +42,16 @@
     <param name="controller_label" value="$(arg controller)"/>
   </node>
 
+  <!-- With RViz the user starts pushing only once RViz has subscribed to the world (it does so
+       when its displays are up, 8-10 s after the simulator on a small machine), so that the run
+       is seen from its first step. -->
+  <rosparam if="$(eval arg('rviz') and not arg('headless'))"
+            param="cbmpc_simulator/hold_start_until_subscribed">[sim/world_markers]</rosparam>
+
   <include file="$(find iwander_cbmpc)/launch/robot.launch">
     <arg name="controller" value="$(arg controller)"/>
     <arg name="rviz" value="$(eval arg('rviz') and not arg('headless'))"/>
   </include>
-  <!-- The simulated user's legs stand inside the frame near its rear: they move with the
-       walker and are self hits, not obstacles (the box must lie inside the footprint). -->
-  <rosparam param="cbmpc_controller/fusion/self_hit_box">[-0.41, -0.23, -0.25, 0.23]</rosparam>
-  <!-- The simulator publishes each 40 Hz tick's scans and then its /clock; on a loaded machine
-       the controller's timer can run before the last four ticks' scans are delivered, which
-       reads as a scan exactly one period (0.100 s) old, at the robot's 0.1 s limit. A fifth
-       tick (0.125 s) absorbs that; a LiDAR that misses two controller ticks is still stale. -->
-  <param name="cbmpc_controller/watchdog/scan_timeout_s" value="0.125"/>
+  <rosparam ns="cbmpc_controller" command="load"
+            file="$(find iwander_cbmpc)/config/sim_controller.yaml"/>
 </launch>

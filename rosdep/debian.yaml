@@ -49,6 +49,14 @@ catkin:
   debian: [catkin]
 ros_environment:
   debian: [ros-environment]
+rosbag:
+  debian: [python3-rosbag]
+rostopic:
+  debian: [python3-rostopic]
+xvfb:
+  debian: [xvfb]
+imagemagick:
+  debian: [imagemagick, imagemagick-6.q16]
 rospy:
   debian: [python3-rospy]
 rostest:

@@ -33,6 +33,7 @@ endforeach()
 # wall with every fault class (the simulator's base, LiDARs and wall).
 iwander_gtest(supervisor test_obstacle_aware_brake iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_stopping_guard iwander_cbmpc_supervisor)
+iwander_gtest(supervisor test_status_narrator iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_control_period_supervisor iwander_cbmpc_sim)
 # The simulated protocol of the paper's experiments (issue 5).
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)
@@ -143,6 +144,11 @@ add_test(NAME test_cli_help
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_cli_help.py ${IWANDER_CLI_EXECUTABLES})
 set_tests_properties(test_cli_help PROPERTIES LABELS "lint" TIMEOUT 120)
 
+# Every launch argument a user may set says what it does (roslaunch --ros-args prints it).
+add_test(NAME test_launch_docs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_launch_docs.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_launch_docs PROPERTIES LABELS "lint")
+
 # package.xml declares every dependency the code uses (Python imports, find_package, pkg-config,
 # launch-file nodes, commands of the scripts), each resolved to its Debian package on this
 # machine; and the check notices when one declaration of each kind is removed.
@@ -190,6 +196,12 @@ if(IWANDER_BUILD_ROS)
     set_tests_properties(rostest_${suite} PROPERTIES LABELS "rostest" TIMEOUT 150
       ENVIRONMENT "${IWANDER_ROSTEST_ENVIRONMENT}")
   endforeach()
+  # A simulator run recorded into a bag and replayed into the controller: the commands match.
+  add_test(NAME test_replay
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_replay.sh ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/replay)
+  set_tests_properties(test_replay PROPERTIES LABELS "rostest;simulator_stack" TIMEOUT 400
+    ENVIRONMENT "${IWANDER_ROSTEST_ENVIRONMENT}" RESOURCE_LOCK simulator_stack)
   # rosrun and roslaunch from the build tree as scripts/ros_env.sh makes it a workspace.
   add_test(NAME test_rosrun_build_tree
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rosrun_build_tree.sh ${PROJECT_BINARY_DIR}
@@ -237,9 +249,10 @@ endif()
 
 if(IWANDER_BUILD_ROS)
   # Marker lint: needs the message headers, not a master.
-  add_executable(test_marker_builder ros/test_marker_builder.cpp ${PROJECT_SOURCE_DIR}/src/ros/marker_builder.cpp)
+  add_executable(test_marker_builder ros/test_marker_builder.cpp
+    ${PROJECT_SOURCE_DIR}/src/ros/marker_builder.cpp ${PROJECT_SOURCE_DIR}/src/ros/world_markers.cpp)
   target_include_directories(test_marker_builder PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
-  target_link_libraries(test_marker_builder PRIVATE iwander_cbmpc_core PkgConfig::ROS GTest::gtest
+  target_link_libraries(test_marker_builder PRIVATE iwander_cbmpc_sim PkgConfig::ROS GTest::gtest
     GTest::gtest_main)
   iwander_warnings(test_marker_builder)
   add_test(NAME test_marker_builder COMMAND test_marker_builder --gtest_color=no)

@@ -36,7 +36,7 @@ double ageOf(const std::optional<ros::SteadyTime>& received, const ros::SteadyTi
 ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     : nh_(nh),
       private_nh_(private_nh),
-      markers_(FootprintSettings(), "base_link", 0.5),
+      markers_(CbmpcSettings(), "base_link", 0.5),
       tf_listener_(tf_buffer_) {
   LoadResult loaded = loadNodeConfig(private_nh_);
   config_ = loaded.config;
@@ -67,7 +67,7 @@ ControllerNode::ControllerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (!armed_) {
     ROS_ERROR_STREAM("iwander_cbmpc controller NOT ARMED (publishing zero): " << not_armed_reason_);
   }
-  markers_ = MarkerBuilder(config_.cbmpc.footprint, config_.base_frame, 0.5);
+  markers_ = MarkerBuilder(config_.cbmpc, config_.base_frame, 0.5);
 
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("cbmpc/markers", 1);
@@ -306,7 +306,7 @@ Input ControllerNode::controlStep(const SteadyTime& now,
                              r.outcome == supervisor::PeriodOutcome::kSolvedWithSlack;
   if (marker_pub_.getNumSubscribers() > 0) {
     marker_pub_.publish(markers_.build({plan_in_force ? r.step : nullptr, r.obstacles, in.wrench,
-                                        r.command, decision_},
+                                        r.command, decision_, supervisor::toString(r.outcome)},
                                        ros::Time::now()));
   }
   if (cloud_pub_.getNumSubscribers() > 0) {
@@ -344,12 +344,18 @@ void ControllerNode::report(const supervisor::PeriodResult& r) {
   }
   if (r.outcome == supervisor::PeriodOutcome::kControllerFallback) {
     last_fallback_ = r.message;
-    ROS_WARN_STREAM_THROTTLE(1.0, "CB-MPC fallback, braking: " << r.message);
   } else if (r.outcome == supervisor::PeriodOutcome::kDeadlineMissed) {
     last_fallback_ = std::string("deadline missed: ") + r.message;
-    ROS_WARN_STREAM_THROTTLE(1.0, "deadline missed (" << 1e3 * r.work_time_s << " ms of "
-                                  << 1e3 * config_.supervisor.deadline_s << "): "
-                                  << toString(r.backup));
+  }
+  supervisor::StatusLine line;
+  if (narrator_.update(r, ros::SteadyTime::now().toSec(), line)) {
+    switch (line.severity) {
+      case supervisor::StatusLine::Severity::kInfo: ROS_INFO_STREAM("walker: " << line.text); break;
+      case supervisor::StatusLine::Severity::kWarn: ROS_WARN_STREAM("walker: " << line.text); break;
+      case supervisor::StatusLine::Severity::kError:
+        ROS_ERROR_STREAM("walker: " << line.text);
+        break;
+    }
   }
 }
 

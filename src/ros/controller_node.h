@@ -21,6 +21,7 @@
 #include "iwander_cbmpc/core/input_watchdog.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/supervisor/control_period_supervisor.h"
+#include "iwander_cbmpc/supervisor/status_narrator.h"
 #include "marker_builder.h"
 #include "node_config.h"
 #include "rate_meter.h"
@@ -115,6 +116,8 @@ class ControllerNode {
   std::deque<double> work_times_ms_;      // the period's work against the deadline
   std::deque<double> wrench_latency_ms_;  // wrench receipt -> command published, per period
   std::string last_fallback_;
+  /// The console's account: each change of safety action or outcome, then a reminder every 5 s.
+  supervisor::StatusNarrator narrator_{5.0};
   double last_slack_ = 0.0;
   double last_clearance_ = 0.0;
   std::uint64_t non_finite_commands_ = 0;

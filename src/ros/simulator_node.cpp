@@ -56,6 +56,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -545,6 +546,17 @@ class SimulatorNode {
          << " final_x=" << base_->pose().x() << " final_y=" << base_->pose().y()
          << " final_theta=" << base_->pose().z() << " lockstep_timeouts=" << lockstep_timeouts_;
     ROS_INFO_STREAM("simulator: TRIAL " << line.str());
+    char outcome[160];
+    if (user_->reachedGoal()) {
+      std::snprintf(outcome, sizeof outcome, "reached B in %.1f s", elapsed_s);
+    } else {
+      std::snprintf(outcome, sizeof outcome, "B not reached: %.1f s, %.2f m from B", elapsed_s,
+                    (base_->pose().head<2>() - world_.goal).norm());
+    }
+    std::string shown = outcome;
+    if (reported_collisions_ > 0) shown += ", " + std::to_string(reported_collisions_) + " collision(s)";
+    markers_pub_.publish(worldMarkers(world_, "odom", now_, shown));
+    ROS_INFO_STREAM("simulator: " << shown);
     std_msgs::String s;
     s.data = line.str();
     summary_pub_.publish(s);

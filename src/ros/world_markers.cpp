@@ -35,7 +35,7 @@ visualization_msgs::Marker base(const std::string& frame, const ros::Time& stamp
 }  // namespace
 
 visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const std::string& frame,
-                                             const ros::Time& stamp) {
+                                             const ros::Time& stamp, const std::string& outcome) {
   visualization_msgs::MarkerArray out;
   int id = 0;
   for (const sim::Obstacle& o : world.world.obstacles()) {
@@ -44,17 +44,14 @@ visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const 
       m.pose.position = point(o.center, 0.5 * kObstacleHeight);
       m.scale.x = m.scale.y = 2.0 * o.radius;
       m.scale.z = kObstacleHeight;
-      m.color.r = 0.95f;
-      m.color.g = 0.6f;
-      m.color.b = 0.15f;
+      m.color.r = m.color.g = m.color.b = 0.8f;
       out.markers.push_back(m);
       continue;
     }
     auto m = base(frame, stamp, "obstacles", id++, visualization_msgs::Marker::LINE_STRIP);
     m.scale.x = 0.03;  // line width [m]
-    m.color.r = 0.95f;  // orange: visible on RViz's dark background
-    m.color.g = 0.6f;
-    m.color.b = 0.15f;
+    // Light grey: visible on RViz's dark background, and no colour the controller's markers use.
+    m.color.r = m.color.g = m.color.b = 0.8f;
     for (const Point2& p : o.outline) m.points.push_back(point(p));
     if (o.closed && !o.outline.empty()) m.points.push_back(point(o.outline.front()));
     out.markers.push_back(m);
@@ -86,6 +83,16 @@ visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const 
       from = to;
     }
     if (!m.points.empty()) out.markers.push_back(m);
+  }
+  if (!outcome.empty()) {
+    auto m = base(frame, stamp, "outcome", 0, visualization_msgs::Marker::TEXT_VIEW_FACING);
+    m.pose.position = point(world.has_goal ? world.goal : world.start.head<2>(), 0.8);
+    m.scale.z = 0.2;
+    m.color.r = 0.3f;
+    m.color.g = 1.0f;
+    m.color.b = 0.3f;
+    m.text = outcome;
+    out.markers.push_back(m);
   }
   return out;
 }

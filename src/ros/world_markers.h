@@ -1,7 +1,9 @@
-// RViz markers of a simulator world, in its fixed frame: each obstacle's outline (walls as
-// line segments, boxes and polygons as closed line strips, circles as cylinders), the goal B
-// as a sphere and the sighted user's route as a dashed path. Published once, latched: the world
-// does not move. Every marker has a unique (ns, id) and a valid quaternion.
+// RViz markers of a simulator world, in its fixed frame: each obstacle's outline (light grey:
+// walls as line segments, boxes and polygons as closed line strips, circles as cylinders), the
+// goal B as a blue sphere, the sighted user's route as a dashed blue path and, once the trial
+// has ended, its outcome as text above B ("reached B in 17.8 s"). Published latched at the
+// start and again at the end: the world does not move. Every marker has a unique (ns, id) and a
+// valid quaternion.
 #pragma once
 
 #include <visualization_msgs/MarkerArray.h>
@@ -13,8 +15,10 @@
 namespace iwander_cbmpc {
 namespace ros_node {
 
+/// `outcome`: the trial's end as one line, or empty while it runs.
 visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const std::string& frame,
-                                             const ros::Time& stamp);
+                                             const ros::Time& stamp,
+                                             const std::string& outcome = "");
 
 }  // namespace ros_node
 }  // namespace iwander_cbmpc
