@@ -555,7 +555,10 @@ class SimulatorNode {
     }
     std::string shown = outcome;
     if (reported_collisions_ > 0) shown += ", " + std::to_string(reported_collisions_) + " collision(s)";
-    markers_pub_.publish(worldMarkers(world_, "odom", now_, shown));
+    // At the walker's right, 1.2 m out: the controller's status text stands at its left.
+    const sim::WorldPose& pose = base_->pose();
+    const Point2 right(pose.x() + 1.2 * std::sin(pose.z()), pose.y() - 1.2 * std::cos(pose.z()));
+    markers_pub_.publish(worldMarkers(world_, "odom", now_, shown, right));
     ROS_INFO_STREAM("simulator: " << shown);
     std_msgs::String s;
     s.data = line.str();

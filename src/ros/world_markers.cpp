@@ -35,7 +35,8 @@ visualization_msgs::Marker base(const std::string& frame, const ros::Time& stamp
 }  // namespace
 
 visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const std::string& frame,
-                                             const ros::Time& stamp, const std::string& outcome) {
+                                             const ros::Time& stamp, const std::string& outcome,
+                                             const Point2& outcome_at) {
   visualization_msgs::MarkerArray out;
   int id = 0;
   for (const sim::Obstacle& o : world.world.obstacles()) {
@@ -86,7 +87,7 @@ visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const 
   }
   if (!outcome.empty()) {
     auto m = base(frame, stamp, "outcome", 0, visualization_msgs::Marker::TEXT_VIEW_FACING);
-    m.pose.position = point(world.has_goal ? world.goal : world.start.head<2>(), 0.8);
+    m.pose.position = point(outcome_at, 0.8);
     m.scale.z = 0.2;
     m.color.r = 0.3f;
     m.color.g = 1.0f;

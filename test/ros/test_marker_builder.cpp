@@ -212,7 +212,8 @@ TEST(MarkerLint, TheWorldShowsTheTrialsEndAboveB) {
   const auto running = ros_node::worldMarkers(world, "odom", ros::Time(2, 0));
   expectRvizAccepts(running, "odom", false);
   for (const Marker& m : running.markers) EXPECT_NE(m.ns, "outcome") << "not while it runs";
-  const auto ended = ros_node::worldMarkers(world, "odom", ros::Time(3, 0), "reached B in 17.8 s");
+  const auto ended = ros_node::worldMarkers(world, "odom", ros::Time(3, 0), "reached B in 17.8 s",
+                                            Point2(4.0, -1.2));
   expectRvizAccepts(ended, "odom", false);
   int texts = 0;
   for (const Marker& m : ended.markers) {
@@ -220,7 +221,7 @@ TEST(MarkerLint, TheWorldShowsTheTrialsEndAboveB) {
     ++texts;
     EXPECT_EQ(m.text, "reached B in 17.8 s");
     EXPECT_DOUBLE_EQ(m.pose.position.x, 4.0);
-    EXPECT_DOUBLE_EQ(m.pose.position.y, 0.0);
+    EXPECT_DOUBLE_EQ(m.pose.position.y, -1.2);
   }
   EXPECT_EQ(texts, 1);
 }
