@@ -17,16 +17,16 @@
   <arg name="headless" default="false" doc="no RViz, whatever rviz says"/>
   <arg name="rviz" default="false" doc="start RViz with rviz/iwander_cbmpc.rviz"/>
   <arg name="exit_when_done" default="false" doc="end the launch when the trial ends"/>
-  <arg name="summary_file" default="" doc="write the one-line trial summary here"/>
-  <arg name="record" default=""
-       doc="record the run into this rosbag (the drivers' topics, tf, odom and the commands) for replay.launch"/>
+  <arg name="summary_file" default="none" doc="write the one-line trial summary here (none: no file)"/>
+  <arg name="record" default="none"
+       doc="record the run into this rosbag (the drivers' topics, tf, odom and the commands) for replay.launch (none: no recording)"/>
 
   <param name="/use_sim_time" value="true"/>
 
   <!-- What the robot's drivers would publish, and the commands (cmd_vel, and cbmpc/period,
        which carries each period's command stamped with its time): replay.launch plays it back
        into the controller and compares the commands. -->
-  <node if="$(eval arg('record') != '')" pkg="rosbag" type="record" name="recorder"
+  <node if="$(eval arg('record') != 'none')" pkg="rosbag" type="record" name="recorder"
         args="--output-name=$(arg record) /scan_front_right /scan_rear_left /ft_sensor/wrench /odom /cmd_vel /cbmpc/period /tf /tf_static"/>
 
   <node pkg="iwander_cbmpc" type="cbmpc_simulator_node" name="cbmpc_simulator" output="screen"
@@ -38,7 +38,7 @@
     <param name="speed_up" value="$(arg speed_up)"/>
     <param name="timeout_s" value="$(arg timeout)"/>
     <param name="exit_when_done" value="$(arg exit_when_done)"/>
-    <param name="summary_file" value="$(arg summary_file)"/>
+    <param name="summary_file" value="$(eval '' if arg('summary_file') == 'none' else arg('summary_file'))"/>
     <param name="controller_label" value="$(arg controller)"/>
   </node>
 

@@ -466,7 +466,12 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("wrench-to-command latency p50 [ms]", percentile(wrench_latency_ms_, 0.5));
   status.add("wrench-to-command latency p99 [ms]", percentile(wrench_latency_ms_, 0.99));
   status.add("slack in use", last_slack_);
-  status.add("min clearance [m]", last_clearance_);
+  // Before the first plan there is no clearance to report, and 0 would read as contact.
+  if (std::isfinite(last_clearance_)) {
+    status.add("min clearance [m]", last_clearance_);
+  } else {
+    status.add("min clearance [m]", std::string("n/a (no plan yet)"));
+  }
   status.add("period work p99 [ms]", percentile(work_times_ms_, 0.99));
   status.add("deadline [ms]", 1e3 * config_.supervisor.deadline_s);
   const supervisor::SupervisorCounters none;

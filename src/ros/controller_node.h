@@ -14,6 +14,7 @@
 
 #include <array>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -119,7 +120,7 @@ class ControllerNode {
   /// The console's account: each change of safety action or outcome, then a reminder every 5 s.
   supervisor::StatusNarrator narrator_{5.0};
   double last_slack_ = 0.0;
-  double last_clearance_ = 0.0;
+  double last_clearance_ = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no plan yet
   std::uint64_t non_finite_commands_ = 0;
 };
 

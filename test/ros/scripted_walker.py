@@ -235,6 +235,11 @@ class ScriptedWalker(unittest.TestCase):
         if expect_reason:
             reasons = " | ".join(self.reasons_seen)
             self.assertIn(expect_reason, reasons, "/diagnostics reasons: %s" % reasons)
+        if rospy.get_param("~expect_no_plan", False):
+            # Nothing was planned, so there is no clearance to report (0 would read as contact).
+            self.assertTrue(self.diagnostics, "no /diagnostics report")
+            self.assertTrue(self.diagnostics.get("min clearance [m]", "").startswith("n/a"),
+                            "min clearance before any plan: %s" % self.diagnostics)
         if rospy.get_param("~expect_deadline_misses", False):
             # The supervisor reports its deadline misses as their own outcome and counter.
             misses = int(self.diagnostics.get("deadline misses", "0"))
