@@ -131,10 +131,11 @@ if(IWANDER_BUILD_ROS)
   target_link_libraries(cbmpc_simulator_node PRIVATE iwander_cbmpc_sim PkgConfig::ROS)
   set_target_properties(cbmpc_simulator_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${IWANDER_NODE_DIR})
   iwander_warnings(cbmpc_simulator_node)
-  # The replay's player and comparison are scripts: linked beside the nodes, installed with them.
-  file(MAKE_DIRECTORY ${IWANDER_NODE_DIR})
+  # The replay's player and comparison are scripts: copied beside the nodes (a symbolic link
+  # there, seen through the catkin test's workspace inside build/, loops for roslaunch's
+  # search of the package folder), installed with them.
   foreach(script replay_player.py replay_compare.py)
-    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/${script} ${IWANDER_NODE_DIR}/${script} SYMBOLIC)
+    configure_file(scripts/${script} ${IWANDER_NODE_DIR}/${script} COPYONLY)
     install(PROGRAMS scripts/${script} DESTINATION lib/iwander_cbmpc)
   endforeach()
   file(WRITE ${PROJECT_BINARY_DIR}/.catkin "")

@@ -13,3 +13,9 @@ watchdog:
   # scan exactly one period (0.100 s) old, at the robot's 0.1 s limit. A fifth tick (0.125 s)
   # absorbs that; a LiDAR that misses two controller ticks is still stale [s].
   scan_timeout_s: 0.125
+  # The same order makes a scan stamped with its tick arrive before the clock reaches the tick:
+  # it reads as up to one tick (25 ms) in the future on an idle machine, and on a loaded one,
+  # with the clock's messages queued behind the scans, three ticks (0.075 s, a fault test that
+  # expects no reaction braked on it under ctest -j2). Four ticks; a clock that jumps (the
+  # clock_jump fault, 2 s) or a sensor 1 s ahead is still caught [s].
+  future_tolerance_s: 0.1

@@ -210,9 +210,11 @@ if(IWANDER_BUILD_ROS)
   # The package in a catkin workspace (catkin_make_isolated --install), used from the install
   # space: rospack, rosrun and a whole sim.launch trial. Builds the package once more without
   # tests (about 2 min on 2 cores); not rerun in the sanitized stage (it rebuilds by itself).
+  # The workspace is a temporary folder outside the source tree: its src/ links back to the
+  # source, and a link loop inside the package folder sends roslaunch's search for a node
+  # script (which follows links) into it until the path is too long (test_replay failed so).
   add_test(NAME test_catkin_workspace
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_catkin_workspace.sh ${PROJECT_SOURCE_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/catkin_workspace)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_catkin_workspace.sh ${PROJECT_SOURCE_DIR})
   # Its build takes both cores for two minutes: never beside the real-time fault rostests
   # (a loaded machine delays their scans past the staleness limit they are measured against).
   set_tests_properties(test_catkin_workspace PROPERTIES LABELS "integration;catkin_workspace"
