@@ -137,6 +137,18 @@ def write_csv(path, pairs):
             out.write(",".join("%.6f" % v for v in r + c) + "\n")
 
 
+def csv_line(path):
+    """The figures of a pairs file written by write_csv, as one line (test_replay.sh)."""
+    with open(path) as f:
+        rows = [[float(v) for v in line.split(",")] for line in list(f)[1:] if line.strip()]
+    planar = [math.hypot(r[1] - r[5], r[2] - r[6]) for r in rows]
+    yaw = [abs(r[3] - r[7]) for r in rows]
+    return ("%d pairs; planar p50 %.4f p95 %.4f max %.4f m/s; yaw p50 %.4f p95 %.4f max %.4f rad/s"
+            % (len(rows), percentile(planar, 0.5), percentile(planar, 0.95),
+               max(planar, default=float("nan")), percentile(yaw, 0.5), percentile(yaw, 0.95),
+               max(yaw, default=float("nan"))))
+
+
 def main():
     rospy.init_node("replay_compare")
     node = ReplayCompare()

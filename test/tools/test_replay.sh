@@ -26,17 +26,7 @@ fi
 rosbag info "$bag"
 status=0
 run_rostest "$root/test/ros/replay.test" bag:="$bag" csv:="$out/pairs.csv" || status=$?
-# The figures, pass or fail: every pair the checker compared.
-/usr/bin/python3 - "$out/pairs.csv" <<'PY' || true
-import csv, math, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-def q(values, p):
-    values = sorted(values)
-    return values[max(1, math.ceil(p * len(values))) - 1] if values else float("nan")
-planar = [math.hypot(float(r["vx"]) - float(r["recorded_vx"]), float(r["vy"]) - float(r["recorded_vy"])) for r in rows]
-yaw = [abs(float(r["wz"]) - float(r["recorded_wz"])) for r in rows]
-print("test_replay: %d pairs; planar p50 %.4f p95 %.4f max %.4f m/s; yaw p50 %.4f p95 %.4f max %.4f rad/s"
-      % (len(rows), q(planar, 0.5), q(planar, 0.95), max(planar, default=float("nan")),
-         q(yaw, 0.5), q(yaw, 0.95), max(yaw, default=float("nan"))))
-PY
+# The figures, pass or fail: every pair the checker compared, summed up by replay_compare.
+/usr/bin/python3 -c 'import sys; sys.path.insert(0, sys.argv[1]); import replay_compare; print("test_replay: " + replay_compare.csv_line(sys.argv[2]))' \
+  "$root/scripts" "$out/pairs.csv" || true
 exit "$status"
