@@ -13,11 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 #include "../tools/command_line.h"
 
 namespace {
 
+using iwander_cbmpc::percentile;
 using namespace iwander_cbmpc::sim;
 
 constexpr const char* kUsage =

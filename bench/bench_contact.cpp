@@ -30,6 +30,7 @@
 
 #include "iwander_cbmpc/core/ocp_record.h"
 #include "iwander_cbmpc/core/ocp_solver.h"
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 #include "../tools/command_line.h"
 
@@ -119,9 +120,6 @@ std::vector<Scene> makeScenes() {
 }
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-
-// Nearest rank rounded up, as sim::percentile.
-double quantile(std::vector<double> v, double q) { return v.empty() ? 0.0 : percentile(v, q); }
 
 // The SLSQP solver, timed, with the last instance it was given kept for a dump.
 class ObservedSolver final : public OcpSolver {
@@ -342,10 +340,10 @@ int main(int argc, char** argv) {
     for (double r : st.slsqp_runs) runs_mean += r;
     runs_mean /= std::max<std::size_t>(st.slsqp_runs.size(), 1);
     std::printf("%-9s %6d %7d %8.2f %8.2f %8.2f %6.2f %5.0f %5.0f %6d %9d %6.2g %6d %9.3f\n",
-                scene.name.c_str(), st.solves, st.contact_periods, quantile(st.solve_ms, 0.5),
-                quantile(st.solve_ms, 0.99),
+                scene.name.c_str(), st.solves, st.contact_periods, percentile(st.solve_ms, 0.5),
+                percentile(st.solve_ms, 0.99),
                 st.solve_ms.empty() ? 0.0 : *std::max_element(st.solve_ms.begin(), st.solve_ms.end()),
-                runs_mean, quantile(st.slsqp_runs, 0.99),
+                runs_mean, percentile(st.slsqp_runs, 0.99),
                 st.slsqp_runs.empty() ? 0.0
                                       : *std::max_element(st.slsqp_runs.begin(), st.slsqp_runs.end()),
                 failed, st.slack_solves, st.max_slack, st.guard_cuts, st.min_clearance);
@@ -366,11 +364,11 @@ int main(int argc, char** argv) {
   int failed = 0;
   for (const auto& f : all_failures) failed += f.second;
   std::printf("%-9s %6d %7d %8.2f %8.2f %8.2f %6s %5.0f %5.0f %6d %9d %6.2g %6d %9.3f\n", "all",
-              total.solves, total.contact_periods, quantile(total.solve_ms, 0.5),
-              quantile(total.solve_ms, 0.99),
+              total.solves, total.contact_periods, percentile(total.solve_ms, 0.5),
+              percentile(total.solve_ms, 0.99),
               total.solve_ms.empty() ? 0.0
                                      : *std::max_element(total.solve_ms.begin(), total.solve_ms.end()),
-              "", quantile(total.slsqp_runs, 0.99),
+              "", percentile(total.slsqp_runs, 0.99),
               total.slsqp_runs.empty() ? 0.0
                                        : *std::max_element(total.slsqp_runs.begin(), total.slsqp_runs.end()),
               failed, total.slack_solves, total.max_slack, total.guard_cuts, total.min_clearance);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/closed_loop.h"
 #include "../tools/command_line.h"
 
@@ -25,11 +26,6 @@ constexpr const char* kUsage =
     "(N = 10..40), each a closed loop of S steps (default 110, the first 10 not counted) in a\n"
     "corridor 1.3 m wide with a user pushing forward while turning slightly. Prints median,\n"
     "p90, p99 and max step time per configuration [ms], single threaded.\n";
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.999999)];
-}
 
 void bench(int horizon, int points, int steps) {
   CbmpcSettings settings;

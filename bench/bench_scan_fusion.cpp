@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/footprint_cbf.h"
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/supervisor/stopping_guard.h"
 #include "../tools/command_line.h"
@@ -95,11 +96,6 @@ constexpr const char* kUsage =
     "obstacles) on the paper's two 1081-beam scans of a corridor with NaN and Inf beams.\n"
     "Prints median, p90, p99 and max [ms] over N iterations (default 5000) after 200 warm-up\n"
     "iterations, single threaded: wall-clock time and this thread's CPU time.\n";
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.999999)];
-}
 
 }  // namespace
 

@@ -29,12 +29,13 @@ COMMAND_KEY = "command vx vy wz [m/s m/s rad/s]"  # the controller's cbmpc/perio
 
 
 def percentile(values, q):
-    """Nearest rank, rounded up: the smallest value with at least q of the values at or below."""
+    """The package's one percentile (include/iwander_cbmpc/core/percentile.h): numpy's "higher"
+    method, the ascending sorted sample at index ceil((n - 1) q); NaN when empty."""
     if not values:
         return float("nan")
     ordered = sorted(values)
-    rank = max(1, math.ceil(q * len(ordered)))
-    return ordered[rank - 1]
+    last = len(ordered) - 1
+    return ordered[min(last, max(0, math.ceil(last * min(max(q, 0.0), 1.0) - 1e-9)))]
 
 
 class ReplayCompare:

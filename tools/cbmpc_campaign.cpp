@@ -28,11 +28,13 @@
 #include <thread>
 #include <vector>
 
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/campaign.h"
 #include "command_line.h"
 
 namespace {
 
+using iwander_cbmpc::percentile;
 using namespace iwander_cbmpc::sim;
 
 constexpr const char* kUsage =

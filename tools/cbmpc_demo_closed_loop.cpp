@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/closed_loop.h"
 #include "command_line.h"
 
@@ -34,11 +35,6 @@ constexpr const char* kUsage =
     "a corner while turning. Prints per step the command, the clearance, the slack and the\n"
     "solve time (not with --quiet) and a summary per scenario. Exit status 1 if the footprint\n"
     "ever reached a point, 2 on a usage error.\n";
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.999999)];
-}
 
 bool runScenario(const Scenario& s, bool quiet) {
   const CbmpcSettings settings;  // paper Table II

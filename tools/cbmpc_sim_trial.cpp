@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 #include "command_line.h"
 

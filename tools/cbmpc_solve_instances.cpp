@@ -7,7 +7,7 @@
 // C API, with the file's own parameters, and writes the benchmark's result format. Each solve
 // is timed from having the instance's data to having u and s, single threaded; the controller
 // is created once (start-up work a running controller does once). Prints solve-time
-// percentiles (numpy's "higher" method, as score.py) and the outcome counts.
+// percentiles (core/percentile.h: numpy's "higher" method, as score.py) and the outcome counts.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,22 +20,16 @@
 #include <vector>
 
 #include "iwander_cbmpc/cbmpc.h"
+#include "iwander_cbmpc/core/percentile.h"
 #include "command_line.h"
 
 namespace {
 
+using iwander_cbmpc::percentile;
 using nlohmann::json;
 
 void readVector3(const json& j, double* out) {
   for (int d = 0; d < 3; ++d) out[d] = j.at(d).get<double>();
-}
-
-// Percentile at the ascending sorted sample's index ceil((n - 1) q).
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil((v.size() - 1) * q - 1e-12));
-  return v[std::min(i, v.size() - 1)];
 }
 
 bool settingsFromParams(const json& p, cbmpc_settings& s, std::string& why) {

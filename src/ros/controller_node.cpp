@@ -13,6 +13,7 @@
 
 #include "conversions.h"
 #include "parameter_loader.h"
+#include "iwander_cbmpc/core/percentile.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -21,10 +22,9 @@ namespace {
 constexpr std::size_t kSolveTimeWindow = 600;  // one minute at 10 Hz, for p50 / p99
 constexpr double kOdometryTimeout = 0.2;        // older odometry: use the last command [s]
 
-double percentile(std::deque<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::ceil(q * (v.size() - 1)))];
+// A rolling window's percentile (core/percentile.h, as the protocol and the benchmarks).
+double windowPercentile(const std::deque<double>& window, double q) {
+  return percentile({window.begin(), window.end()}, q);
 }
 
 double ageOf(const std::optional<ros::SteadyTime>& received, const ros::SteadyTime& now) {
@@ -461,10 +461,10 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   status.add("odometry rate [Hz]", odom_rate_.rate(now));
   status.add("outcome", toString(outcome_));
   status.add("backup", toString(backup_));
-  status.add("solve time p50 [ms]", percentile(solve_times_ms_, 0.5));
-  status.add("solve time p99 [ms]", percentile(solve_times_ms_, 0.99));
-  status.add("wrench-to-command latency p50 [ms]", percentile(wrench_latency_ms_, 0.5));
-  status.add("wrench-to-command latency p99 [ms]", percentile(wrench_latency_ms_, 0.99));
+  status.add("solve time p50 [ms]", windowPercentile(solve_times_ms_, 0.5));
+  status.add("solve time p99 [ms]", windowPercentile(solve_times_ms_, 0.99));
+  status.add("wrench-to-command latency p50 [ms]", windowPercentile(wrench_latency_ms_, 0.5));
+  status.add("wrench-to-command latency p99 [ms]", windowPercentile(wrench_latency_ms_, 0.99));
   status.add("slack in use", last_slack_);
   // Before the first plan there is no clearance to report, and 0 would read as contact.
   if (std::isfinite(last_clearance_)) {
@@ -472,7 +472,7 @@ void ControllerNode::produceDiagnostics(diagnostic_updater::DiagnosticStatusWrap
   } else {
     status.add("min clearance [m]", std::string("n/a (no plan yet)"));
   }
-  status.add("period work p99 [ms]", percentile(work_times_ms_, 0.99));
+  status.add("period work p99 [ms]", windowPercentile(work_times_ms_, 0.99));
   status.add("deadline [ms]", 1e3 * config_.supervisor.deadline_s);
   const supervisor::SupervisorCounters none;
   const supervisor::SupervisorCounters& counters = supervisor_ ? supervisor_->counters() : none;

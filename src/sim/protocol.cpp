@@ -1,3 +1,4 @@
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/protocol.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+#include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 
 #include <algorithm>
@@ -42,15 +43,6 @@ bool parseUserBehaviour(const std::string& text, UserBehaviour& behaviour) {
     return false;
   }
   return true;
-}
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double rank = std::ceil(q * static_cast<double>(values.size())) - 1.0;
-  const auto index = static_cast<std::size_t>(
-      std::clamp(rank, 0.0, static_cast<double>(values.size() - 1)));
-  return values[index];
 }
 
 bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& samples) {

@@ -104,8 +104,5 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& settings);
 /// Returns false when the file cannot be written.
 bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& samples);
 
-/// The q-quantile (0..1, nearest rank rounded up) of `values`; 0 when empty.
-double percentile(std::vector<double> values, double q);
-
 }  // namespace sim
 }  // namespace iwander_cbmpc
