@@ -33,6 +33,7 @@ endfunction()
 # ---- ROS-free core --------------------------------------------------------------------------
 add_library(iwander_cbmpc_core
   src/core/settings.cpp
+  src/core/settings_fields.cpp
   src/core/kinematics.cpp
   src/core/admittance_reference.cpp
   src/core/footprint_cbf.cpp
@@ -59,12 +60,12 @@ add_library(iwander_cbmpc_sim src/sim/point_world.cpp src/sim/closed_loop.cpp
   src/sim/simulated_user.cpp)
 add_library(iwander_cbmpc::sim ALIAS iwander_cbmpc_sim)
 target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
-# The obstacle world, simulated LiDARs and base of the simulator (issue 4). yaml-cpp reads the
+# The obstacle world, simulated LiDARs and base of the simulator. yaml-cpp reads the
 # world files and stays private; perception is public for LaserScan and MountPose.
 find_package(yaml-cpp REQUIRED)
 target_sources(iwander_cbmpc_sim PRIVATE src/sim/walker_simulation.cpp src/sim/world.cpp src/sim/lidar_sim.cpp
   src/sim/omni_base.cpp)
-# The paper's experiments as a seeded protocol run on worker threads (issue 5). The thread
+# The paper's experiments as a seeded protocol run on worker threads. The thread
 # library goes in as its plain flags (empty with glibc >= 2.34), not as Threads::Threads: the
 # exported sim target then needs no find_dependency(Threads) in the package config.
 find_package(Threads REQUIRED)
@@ -180,6 +181,10 @@ add_executable(cbmpc_replay_ocp tools/cbmpc_replay_ocp.cpp)
 target_link_libraries(cbmpc_replay_ocp PRIVATE iwander_cbmpc_core)
 iwander_warnings(cbmpc_replay_ocp)
 
+add_executable(cbmpc_settings_table tools/cbmpc_settings_table.cpp)
+target_link_libraries(cbmpc_settings_table PRIVATE iwander_cbmpc_core)
+iwander_warnings(cbmpc_settings_table)
+
 add_executable(cbmpc_campaign tools/cbmpc_campaign.cpp)
 target_link_libraries(cbmpc_campaign PRIVATE iwander_cbmpc_sim)
 iwander_warnings(cbmpc_campaign)
@@ -206,7 +211,7 @@ add_executable(cbmpc_bench_scan_fusion bench/bench_scan_fusion.cpp)
 target_link_libraries(cbmpc_bench_scan_fusion PRIVATE iwander_cbmpc_perception iwander_cbmpc_supervisor)
 iwander_warnings(cbmpc_bench_scan_fusion)
 
-# ---- fuzzing (issue 6): libFuzzer harnesses, clang only (scripts/run_fuzz.sh) ----------------
+# ---- fuzzing: libFuzzer harnesses, clang only (scripts/run_fuzz.sh) ----------------
 option(IWANDER_BUILD_FUZZERS
   "Build the libFuzzer harnesses (clang); sanitizes the core, perception and C API libraries" OFF)
 if(IWANDER_BUILD_FUZZERS)
@@ -222,7 +227,7 @@ install(TARGETS iwander_cbmpc_core iwander_cbmpc_sim iwander_cbmpc_perception
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/iwander_cbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS cbmpc_solve_instances cbmpc_demo_closed_loop cbmpc_sim_trial cbmpc_protocol cbmpc_campaign
-  cbmpc_replay_ocp
+  cbmpc_replay_ocp cbmpc_settings_table
   cbmpc_bench_closed_loop cbmpc_bench_contact cbmpc_bench_scaling
   cbmpc_bench_scan_fusion cbmpc_bench_transparency
   RUNTIME DESTINATION lib/iwander_cbmpc)  # ROS layout: lib/<pkg>, never multiarch

@@ -1,4 +1,4 @@
-# libFuzzer harnesses (issue 6), built with IWANDER_BUILD_FUZZERS=ON and clang; run them with
+# libFuzzer harnesses, built with IWANDER_BUILD_FUZZERS=ON and clang; run them with
 # scripts/run_fuzz.sh. The libraries under test (core, perception, C API) are instrumented for
 # coverage (fuzzer-no-link) and sanitized; the harnesses link libFuzzer's main.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT CMAKE_C_COMPILER_ID MATCHES "Clang")

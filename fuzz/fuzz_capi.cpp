@@ -1,4 +1,4 @@
-// libFuzzer harness (issue 6): the C API (cbmpc.h) with random settings and random inputs.
+// libFuzzer harness: the C API (cbmpc.h) with random settings and random inputs.
 //
 // Every field of cbmpc_settings may be overridden with any double or int, NaN, +-Inf, negative
 // and huge values included; then a few steps (or explicit solves) with random wrench, velocity

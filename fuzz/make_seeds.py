@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Writes the seed corpora of the fuzz harnesses (issue 6) into fuzz/corpus/<harness>/.
+"""Writes the seed corpora of the fuzz harnesses into fuzz/corpus/<harness>/.
 
 fuzz_ros_inputs: valid ROS 1 serializations (rospy/genpy, the same wire format as roscpp) of
 two sensor_msgs/LaserScan and a geometry_msgs/WrenchStamped in the harness's layout (see
@@ -246,8 +246,8 @@ def capi_seeds():
         b"".join(exact(0.1) + exact(0.0) + exact(0.0) for k in range(5)) +
         exact(0.2) + exact(0.0) + exact(0.0) + exact(0.1) + exact(0.0) + exact(0.0) +
         step_call(0, (40, 0, 0), (0.3, 0, 0), [(1.0, 0.0)]),
-        # Braking after slowing down, with a tiny (valid) jerk limit: hung in braking.cpp's
-        # release-loss loop before the fix of issue 6.
+        # Braking after slowing down, with a tiny (valid) jerk limit: a per-term release-loss
+        # sum in braking.cpp would run |a| / (jerk T) terms, forever below rounding.
         "tiny_braking_jerk": settings({
             "braking_jerk": exact(1e-20) + exact(1e-20) + exact(1e-20),
         }) + calls(64, 4) +

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Analysis of a simulated protocol run (tools/cbmpc_protocol, issue 5), as in the paper Sec. IV-C/V.
+"""Analysis of a simulated protocol run (tools/cbmpc_protocol), as in the paper Sec. IV-C/V.
 
 usage: /usr/bin/python3 scripts/analyze_protocol.py DIR [--worlds-dir DIR] [--trajectory-subject N]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes the ROS input path and the C API with libFuzzer + ASan + UBSan (issue 6).
+# Fuzzes the ROS input path and the C API with libFuzzer + ASan + UBSan.
 #
 #   scripts/run_fuzz.sh [SECONDS_PER_HARNESS] [--runs N] [--harness NAME] [--work DIR] [--ci]
 #

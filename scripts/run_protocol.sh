@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the paper's two experiments in the simulator and analyses them (issue 5):
+# Runs the paper's two experiments in the simulator and analyses them:
 #
 #   scripts/run_protocol.sh [--quick] [OUT_DIR] [-- EXTRA cbmpc_protocol OPTIONS]
 #

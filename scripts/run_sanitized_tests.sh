@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole CTest suite under AddressSanitizer + UndefinedBehaviorSanitizer (issue 6).
+# The whole CTest suite under AddressSanitizer + UndefinedBehaviorSanitizer.
 #
 #   scripts/run_sanitized_tests.sh [extra ctest arguments, e.g. -R capi]
 #

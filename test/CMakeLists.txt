@@ -35,7 +35,7 @@ iwander_gtest(supervisor test_obstacle_aware_brake iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_stopping_guard iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_status_narrator iwander_cbmpc_supervisor)
 iwander_gtest(supervisor test_control_period_supervisor iwander_cbmpc_sim)
-# The simulated protocol of the paper's experiments (issue 5).
+# The simulated protocol of the paper's experiments.
 iwander_gtest(sim test_protocol iwander_cbmpc_sim)
 # The randomised safety campaign: its worlds, and a 50-episode run whose exit status says
 # whether the CB-MPC collided, penetrated or froze in free space anywhere, with 30 % of its
@@ -121,7 +121,8 @@ set(IWANDER_CLI_EXECUTABLES
   $<TARGET_FILE:cbmpc_sim_trial> $<TARGET_FILE:cbmpc_solve_instances>
   $<TARGET_FILE:cbmpc_bench_closed_loop> $<TARGET_FILE:cbmpc_bench_scaling>
   $<TARGET_FILE:cbmpc_bench_scan_fusion> $<TARGET_FILE:cbmpc_bench_transparency>
-  $<TARGET_FILE:cbmpc_bench_contact> $<TARGET_FILE:cbmpc_replay_ocp>)
+  $<TARGET_FILE:cbmpc_bench_contact> $<TARGET_FILE:cbmpc_replay_ocp>
+  $<TARGET_FILE:cbmpc_settings_table>)
 if(IWANDER_BUILD_ROS)
   list(APPEND IWANDER_CLI_EXECUTABLES $<TARGET_FILE:cbmpc_controller_node>
        $<TARGET_FILE:cbmpc_simulator_node>)
@@ -177,7 +178,13 @@ if(IWANDER_BUILD_ROS)
   # roscore is left alone. The package is the source tree (the test nodes live in test/ros).
   set(IWANDER_ROSTEST_ENVIRONMENT "CMAKE_PREFIX_PATH=${PROJECT_BINARY_DIR}"
     "ROS_PACKAGE_PATH=${PROJECT_SOURCE_DIR}" "PATH=/usr/bin:$ENV{PATH}"
-    "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost")
+    "ROS_HOME=${PROJECT_BINARY_DIR}/ros_home" "ROS_HOSTNAME=localhost"
+    "IWANDER_ALL_CORE_SETTINGS=${PROJECT_BINARY_DIR}/all_core_settings.yaml")
+  # Every core setting at its default, for rostest_every_core_setting.
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/all_core_settings.yaml
+    COMMAND cbmpc_settings_table --yaml-uncommented > ${PROJECT_BINARY_DIR}/all_core_settings.yaml
+    DEPENDS cbmpc_settings_table VERBATIM)
+  add_custom_target(all_core_settings ALL DEPENDS ${PROJECT_BINARY_DIR}/all_core_settings.yaml)
   foreach(suite forward_push wall stale_both stale_front_right stale_rear_left tf_missing
           future_stamp admittance_forward_push tf_lost scan_wrong_frame scan_second_publisher
           mount_moved ft_mount_moved deadline_missed_wall future_odom sim_front_cbmpc
@@ -188,7 +195,7 @@ if(IWANDER_BUILD_ROS)
           fault_valid_beams_beyond_max_front_right fault_ft_silent fault_wrench_spike
           fault_clock_jump
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated
-          bad_param_row_face bad_param_unsafe_envelope)
+          bad_param_row_face bad_param_unsafe_envelope every_core_setting)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results
@@ -230,7 +237,7 @@ if(IWANDER_BUILD_ROS)
   set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
     rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc PROPERTIES
     RESOURCE_LOCK simulator_stack TIMEOUT 180)
-  # Fault injection through the whole stack (issue 6): at real time (1x), one at a time with the
+  # Fault injection through the whole stack: at real time (1x), one at a time with the
   # other whole-stack runs, so that a loaded machine cannot delay the scans past the 0.1 s
   # staleness limit the faults are measured against.
   set_tests_properties(rostest_fault_lidar_silent rostest_fault_lidars_silent
@@ -268,3 +275,9 @@ if(IWANDER_BUILD_ROS)
   add_test(NAME test_conversions COMMAND test_conversions --gtest_color=no)
   set_tests_properties(test_conversions PROPERTIES LABELS "unit;ros")
 endif()
+
+# The commented YAML and the README's settings table are the field table's output.
+add_test(NAME test_settings_docs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_settings_docs.py
+          ${PROJECT_SOURCE_DIR} $<TARGET_FILE:cbmpc_settings_table>)
+set_tests_properties(test_settings_docs PROPERTIES LABELS "lint")

@@ -1,4 +1,4 @@
-// cbmpc_campaign: the randomised safety campaign of issue 6 (sim/campaign.h), headless.
+// cbmpc_campaign: the randomised safety campaign (sim/campaign.h), headless.
 //
 //   cbmpc_campaign [--episodes N (1000)] [--seed S (1)] [--jobs J (all cores)]
 //                  [--timeout S (90)] [--max-solve-time S (0.05)] [--out DIR]

@@ -13,7 +13,7 @@ constexpr double kMaxSummedTerms = 10000.0;
 // T sum_{i>=1} (|a| - i da)^+. Term by term while there are few terms; in closed form
 // (m terms: T m (|a| - da (m + 1) / 2)) when the jerk is tiny against the acceleration, where
 // the loop ran |a| / da times, and forever once da fell below the rounding step of |a| or to
-// 0 (seen while writing the C-API fuzz harness of issue 6: braking_jerk = 1e-20 is valid).
+// 0 (braking_jerk = 1e-20 is a valid setting; the C-API fuzz harness drives it).
 double releaseLoss(double a, double da, double step_s) {
   const double magnitude = -a;
   if (!(magnitude > da)) return 0.0;  // no term is positive (also: NaN)

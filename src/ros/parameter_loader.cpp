@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "iwander_cbmpc/core/safe_envelope.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -54,22 +55,6 @@ Entry doubleEntry(const std::string& key, Get get) {
 }
 
 template <typename Get>
-Entry inputPenaltyEntry(const std::string& key, Get get) {
-  return {key,
-          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-            if (v.getType() != XmlRpcValue::TypeString ||
-                !parseInputPenalty(static_cast<std::string>(XmlRpcValue(v)), get(c))) {
-              why = "expected \"reference_deviation\" or \"absolute\"";
-              return false;
-            }
-            return true;
-          },
-          [get](const NodeConfig& c) {
-            return std::string(toString(get(const_cast<NodeConfig&>(c))));
-          }};
-}
-
-template <typename Get>
 Entry intEntry(const std::string& key, Get get) {
   return {key,
           [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
@@ -81,31 +66,6 @@ Entry intEntry(const std::string& key, Get get) {
             return true;
           },
           [get](const NodeConfig& c) { return std::to_string(get(const_cast<NodeConfig&>(c))); }};
-}
-
-template <typename Get>
-Entry vector3Entry(const std::string& key, Get get) {
-  return {key,
-          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-            if (v.getType() != XmlRpcValue::TypeArray || v.size() != 3) {
-              why = "expected a list of 3 numbers";
-              return false;
-            }
-            Eigen::Vector3d& out = get(c);
-            for (int i = 0; i < 3; ++i) {
-              if (!asDouble(v[i], out[i])) {
-                why = "expected a list of 3 numbers";
-                return false;
-              }
-            }
-            return true;
-          },
-          [get](const NodeConfig& c) {
-            const Eigen::Vector3d& v = get(const_cast<NodeConfig&>(c));
-            std::ostringstream os;
-            os << "[" << v[0] << ", " << v[1] << ", " << v[2] << "]";
-            return os.str();
-          }};
 }
 
 template <typename Get>
@@ -122,8 +82,68 @@ Entry stringEntry(const std::string& key, Get get) {
           [get](const NodeConfig& c) { return get(const_cast<NodeConfig&>(c)); }};
 }
 
+// A row of the core's field table (settings_fields.h) as a parameter: "ocp.step_s" is
+// ~ocp/step_s; a triple is a list of 3 numbers, a choice its name.
+Entry cbmpcEntry(const SettingsField<CbmpcSettings>& field) {
+  std::string key = field.spec.key;
+  std::replace(key.begin(), key.end(), '.', '/');
+  const FieldSpec& spec = field.spec;
+  const auto get = field.get;
+  const auto set = field.set;
+  return {key,
+          [spec, set](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+            if (spec.type == FieldType::kChoice) {
+              const int index = v.getType() == XmlRpcValue::TypeString
+                                    ? choiceIndex(spec, static_cast<std::string>(XmlRpcValue(v)))
+                                    : -1;
+              if (index < 0) {
+                why = "expected one of: " + rangeText(spec);
+                return false;
+              }
+              set(c.cbmpc, 0, index);
+              return true;
+            }
+            const auto component = [&](const XmlRpcValue& x, int i) {
+              if (spec.type == FieldType::kInteger) {
+                if (x.getType() != XmlRpcValue::TypeInt) return false;
+                set(c.cbmpc, i, static_cast<int>(XmlRpcValue(x)));
+                return true;
+              }
+              double value = 0.0;
+              if (!asDouble(x, value)) return false;
+              set(c.cbmpc, i, value);
+              return true;
+            };
+            const char* kind = spec.type == FieldType::kInteger ? "an integer" : "a number";
+            if (spec.size == 1) {
+              if (!component(v, 0)) why = std::string("expected ") + kind;
+              return why.empty();
+            }
+            bool ok = v.getType() == XmlRpcValue::TypeArray && v.size() == spec.size;
+            for (int i = 0; ok && i < spec.size; ++i) ok = component(v[i], i);
+            if (!ok) why = "expected a list of " + std::to_string(spec.size) + " numbers";
+            return ok;
+          },
+          [spec, get](const NodeConfig& c) {
+            std::string text;
+            for (int i = 0; i < spec.size; ++i) {
+              text += (i == 0 ? "" : ", ") + valueText(spec, get(c.cbmpc, i));
+            }
+            return spec.size == 1 ? text : "[" + text + "]";
+          }};
+}
+
+std::vector<Entry> nodeEntries();
+
 std::vector<Entry> table() {
-  // Keys mirror the settings structs' field names; units are those documented there.
+  std::vector<Entry> entries = nodeEntries();
+  for (const auto& field : cbmpcSettingsFields()) entries.push_back(cbmpcEntry(field));
+  return entries;
+}
+
+// The node's own keys and those of the structs without a field table yet; units are those
+// documented in the structs.
+std::vector<Entry> nodeEntries() {
   return {
       stringEntry("controller", [](NodeConfig& c) -> std::string& { return c.controller; }),
       doubleEntry("rate_hz", [](NodeConfig& c) -> double& { return c.rate_hz; }),
@@ -133,61 +153,6 @@ std::vector<Entry> table() {
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[0]; }),
       stringEntry("lidar_rear_left_frame",
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[1]; }),
-      vector3Entry("admittance/mass",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.admittance.mass; }),
-      vector3Entry("admittance/damping",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.admittance.damping; }),
-      doubleEntry("footprint/half_length",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.footprint.half_length; }),
-      doubleEntry("footprint/half_width",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.footprint.half_width; }),
-      intEntry("ocp/horizon_steps", [](NodeConfig& c) -> int& { return c.cbmpc.ocp.horizon_steps; }),
-      doubleEntry("ocp/step_s", [](NodeConfig& c) -> double& { return c.cbmpc.ocp.step_s; }),
-      vector3Entry("ocp/weight_tracking",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.ocp.weight_tracking; }),
-      vector3Entry("ocp/weight_effort",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.ocp.weight_effort; }),
-      vector3Entry("ocp/weight_jerk",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.ocp.weight_jerk; }),
-      doubleEntry("ocp/cbf_rate", [](NodeConfig& c) -> double& { return c.cbmpc.ocp.cbf_rate; }),
-      vector3Entry("ocp/input_limit",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.ocp.input_limit; }),
-      doubleEntry("ocp/slack_weight_linear",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.slack_weight_linear; }),
-      doubleEntry("ocp/slack_weight_quadratic",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.slack_weight_quadratic; }),
-      intEntry("ocp/max_obstacles", [](NodeConfig& c) -> int& { return c.cbmpc.ocp.max_obstacles; }),
-      doubleEntry("ocp/safety_margin",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.safety_margin; }),
-      {"ocp/row_face",
-       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-         if (v.getType() != XmlRpcValue::TypeString ||
-             !parseRowFace(static_cast<std::string>(XmlRpcValue(v)), c.cbmpc.ocp.row_face)) {
-           why = "expected \"largest_row\" or \"largest_value\"";
-           return false;
-         }
-         return true;
-       },
-       [](const NodeConfig& c) { return std::string(toString(c.cbmpc.ocp.row_face)); }},
-      doubleEntry("ocp/corner_face_margin",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.corner_face_margin; }),
-      doubleEntry("ocp/near_end_beam_angle",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.ocp.near_end_beam_angle; }),
-      inputPenaltyEntry("ocp/effort_term",
-                        [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.effort_term; }),
-      inputPenaltyEntry("ocp/jerk_term",
-                        [](NodeConfig& c) -> InputPenalty& { return c.cbmpc.ocp.jerk_term; }),
-      doubleEntry("ocp/yaw_band", [](NodeConfig& c) -> double& { return c.cbmpc.ocp.yaw_band; }),
-      doubleEntry("solver/max_solve_time_s",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.solver.max_solve_time_s; }),
-      doubleEntry("solver/feasibility_tolerance",
-                  [](NodeConfig& c) -> double& { return c.cbmpc.solver.feasibility_tolerance; }),
-      intEntry("solver/max_outer_iterations",
-               [](NodeConfig& c) -> int& { return c.cbmpc.solver.max_outer_iterations; }),
-      vector3Entry("braking/deceleration",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.braking.deceleration; }),
-      vector3Entry("braking/jerk",
-                   [](NodeConfig& c) -> Eigen::Vector3d& { return c.cbmpc.braking.jerk; }),
       doubleEntry("baseline/max_extra_damping",
                   [](NodeConfig& c) -> double& { return c.admittance_baseline.max_extra_damping; }),
       doubleEntry("baseline/activation_distance",

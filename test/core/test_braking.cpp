@@ -213,8 +213,8 @@ TEST(Braking, AllThreeChannelsAtOnce) {
 }
 
 TEST(Braking, KeepsTheDirectionOfASlideAndTurn) {
-  // The case that made the walker touch an obstacle under CPU starvation (issue 6): sliding
-  // sideways while turning. Braking per channel stopped the turn (2 rad/s^2) long before the
+  // Under CPU starvation the walker touches an obstacle when braking breaks a slide and turn
+  // apart: sliding sideways while turning. Braking per channel stopped the turn (2 rad/s^2) long before the
   // slide (1 m/s^2); scaled, the two fade together.
   const std::vector<Input> u =
       simulate(BrakingSettings{}, Input(0.05, 0.3, -0.3), Input(0.05, 0.3, -0.3));
@@ -414,9 +414,8 @@ TEST(Braking, InfiniteLastCommandGivesZero) {
                   Input::Zero(), 0.0);
 }
 
-// Seen while writing the C-API fuzz harness (issue 6): with a tiny but valid jerk limit the
-// release-loss sum ran |a| / (jerk T) terms, and forever once jerk T fell below the rounding
-// step of |a| (braking_jerk = 1e-20 while the walker already slowed down at the deceleration
+// A tiny but valid jerk limit: a term-by-term release-loss sum runs |a| / (jerk T) terms,
+// and forever once jerk T falls below the rounding step of |a| (braking_jerk = 1e-20 while the walker already slowed down at the deceleration
 // limit). Each call must return, and its command must still brake: no reversal, no
 // growth, |a| within the deceleration limit. (The jerk limit itself cannot hold here: a walker
 // braking at 1 m/s^2 cannot ease off at 1e-20 m/s^3 before it stops.)

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <set>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "finite_difference.h"
 #include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 
 using iwander_cbmpc::CbmpcSettings;
 using iwander_cbmpc::SettingsViolation;
@@ -125,6 +127,15 @@ static std::vector<Mutation> invalidMutations() {
             nonneg);
   m.push_back({"ocp.near_end_beam_angle", "0.8 (> pi/4)",
                [](CbmpcSettings& s) { s.ocp.near_end_beam_angle = 0.8; }});
+  for (const char* key : {"ocp.effort_term", "ocp.jerk_term"}) {
+    for (int v : {-1, 2, 7}) {
+      const std::string k = key;
+      m.push_back({k, std::to_string(v), [k, v](CbmpcSettings& s) {
+                     auto& term = k == "ocp.effort_term" ? s.ocp.effort_term : s.ocp.jerk_term;
+                     term = static_cast<iwander_cbmpc::InputPenalty>(v);
+                   }});
+    }
+  }
   addDouble(m, "ocp.yaw_band", field(&S::ocp, &OcpSettings::yaw_band), Sign::kAnyFinite);
   addDouble(m, "solver.inner_constraint_tolerance",
             field(&S::solver, &SolverSettings::inner_constraint_tolerance), pos);
@@ -200,6 +211,65 @@ TEST(Settings, EachInvalidFieldIsReportedUnderItsOwnKey) {
         << m.field << " = " << m.value << " reported as " << v[0].key;
     EXPECT_FALSE(v[0].message.empty()) << m.field << " = " << m.value;
   }
+}
+
+// The hand-written mutations above and the field table name the same settings: a row added to
+// the table without a hand check here, or a check of a setting the table lost, fails.
+TEST(Settings, TheMutationsCoverEveryRowOfTheFieldTable) {
+  std::set<std::string> probed;
+  for (const Mutation& m : invalidMutations()) probed.insert(m.field);
+  std::set<std::string> table;
+  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
+    EXPECT_TRUE(table.insert(f.spec.key).second) << "key twice: " << f.spec.key;
+  }
+  EXPECT_EQ(probed, table);
+}
+
+// Each row reaches its own member: writing one component through the table changes what
+// validate() reports under that key and nothing else, and reads back.
+TEST(Settings, EachFieldTableRowReachesItsOwnMember) {
+  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
+    for (int i = 0; i < f.spec.size; ++i) {
+      CbmpcSettings s;
+      f.set(s, i, kNaN);
+      const auto v = s.validate();
+      ASSERT_EQ(v.size(), 1u) << f.spec.key << keysOf(v);
+      const std::string key =
+          std::string(f.spec.key) + (f.spec.size > 1 ? "[" + std::to_string(i) + "]" : "");
+      EXPECT_EQ(v[0].key, key);
+      if (f.spec.type == iwander_cbmpc::FieldType::kReal) {
+        f.set(s, i, 0.0625);
+        EXPECT_EQ(f.get(s, i), 0.0625) << key;
+      } else {
+        f.set(s, i, f.spec.lower);
+        EXPECT_EQ(f.get(s, i), f.spec.lower) << key;
+        EXPECT_TRUE(s.validate().empty()) << key << keysOf(s.validate());
+      }
+    }
+  }
+}
+
+TEST(Settings, FieldTableRangesAndNames) {
+  const auto* steps = iwander_cbmpc::findCbmpcSettingsField("ocp.horizon_steps");
+  ASSERT_NE(steps, nullptr);
+  EXPECT_EQ(iwander_cbmpc::rangeText(steps->spec), "[2, 200]");
+  const auto* ratio = iwander_cbmpc::findCbmpcSettingsField("solver.bound_activation_ratio");
+  ASSERT_NE(ratio, nullptr);
+  EXPECT_EQ(iwander_cbmpc::rangeText(ratio->spec), "(0, 1]");
+  const auto* face = iwander_cbmpc::findCbmpcSettingsField("ocp.row_face");
+  ASSERT_NE(face, nullptr);
+  EXPECT_EQ(iwander_cbmpc::rangeText(face->spec), "largest_value | largest_row");
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(face->spec, "largest_row"), 1);
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(face->spec, "largest"), -1);
+  EXPECT_EQ(iwander_cbmpc::valueText(face->spec, 1.0), "largest_row");
+  EXPECT_EQ(iwander_cbmpc::findCbmpcSettingsField("ocp.step"), nullptr);
+  // A fractional value of an integer setting is no value of it.
+  CbmpcSettings s;
+  steps->set(s, 0, 20.0);
+  std::vector<SettingsViolation> v;
+  iwander_cbmpc::checkField(steps->spec, 0, 20.5, v);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].message, "is 20.5, must be an integer in [2, 200] [steps]");
 }
 
 TEST(Settings, BoundaryValuesThatAreValid) {

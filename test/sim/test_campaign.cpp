@@ -39,8 +39,8 @@ TEST(Campaign, EpisodesAreReproducibleAndWellFormed) {
 }
 
 TEST(Campaign, SightedRoutesAreWalkableInTheWalkersOwnHeading) {
-  // The corridor's box used to stand on the sighted user's straight route, and that user stops
-  // before what it sees in its way: the route now leads through the gap beside the box. Every
+  // A sighted user stops before what it sees in its way, so a route must not run into the
+  // corridor's box: it leads through the gap beside it. Every
   // sighted route, walked at heading 0 (the corridors run along x; the L-corner's second leg
   // is wide enough for the walker's length), keeps more than 1 cm from everything.
   const FootprintSettings footprint;

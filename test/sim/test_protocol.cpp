@@ -1,4 +1,4 @@
-// The simulated protocol (issue 5): the plan has the paper's structure (Sec. IV), subjects are
+// The simulated protocol: the plan has the paper's structure (Sec. IV), subjects are
 // drawn within their documented bounds and reproducibly, and running a plan is deterministic
 // and independent of the number of threads.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""scripts/analyze_protocol.py on synthetic, degenerate protocol outputs (issue 5).
+"""scripts/analyze_protocol.py on synthetic, degenerate protocol outputs.
 
 usage: test_analyze_protocol.py SOURCE_DIR WORK_DIR
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""End to end: cbmpc_protocol --quick, then scripts/analyze_protocol.py on its output (issue 5).
+"""End to end: cbmpc_protocol --quick, then scripts/analyze_protocol.py on its output.
 
 usage: test_protocol_quick.py CBMPC_PROTOCOL SOURCE_DIR WORK_DIR
 

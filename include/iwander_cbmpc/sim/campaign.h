@@ -1,4 +1,4 @@
-// Randomised safety campaign (issue 6, item 4): seeded random worlds and users, both
+// Randomised safety campaign: seeded random worlds and users, both
 // controllers, and the figures that say whether the CB-MPC kept everybody safe.
 //
 // Each episode draws one world kind and its dimensions (all in the world frame, A at the

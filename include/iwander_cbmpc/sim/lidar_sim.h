@@ -1,4 +1,4 @@
-// A simulated 2D LiDAR (issue 4): ray casts in the World from a sensor mounted on the walker,
+// A simulated 2D LiDAR: ray casts in the World from a sensor mounted on the walker,
 // with the paper's field, resolution and rate, and the faults a real Hokuyo shows.
 //
 // Beam i points at angle_min + i * angle_increment in the sensor frame; the sensor sits at

@@ -1,4 +1,4 @@
-// The simulated omnidirectional base (issue 4): follows the commanded body velocity under
+// The simulated omnidirectional base: follows the commanded body velocity under
 // per-channel acceleration limits, moves with the Euler model of core/kinematics.h (paper
 // Eq. (2)), and does not pass through the World.
 //

@@ -1,4 +1,4 @@
-// The paper's two experiments (Sec. IV) as a seeded, ROS-free simulation protocol (issue 5):
+// The paper's two experiments (Sec. IV) as a seeded, ROS-free simulation protocol:
 // simulated subjects, the trial plan, a multi-threaded runner and one summary row per trial.
 //
 // Subjects. SubjectDistribution draws the SimulatedUserSettings of each simulated subject from

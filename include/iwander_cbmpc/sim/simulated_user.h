@@ -1,4 +1,4 @@
-// A ROS-free simulated user standing in the walker (issue 4, item 2): it produces the wrench the
+// A ROS-free simulated user standing in the walker: it produces the wrench the
 // trunk-support FT sensor would measure, in the base frame, from a walking intention. It stands in
 // for the paper's two tasks (Sec. IV): the sighted user walking the U-shaped corridor along
 // waypoints, and the blindfolded user pushing from A toward B who cannot see the obstacle.

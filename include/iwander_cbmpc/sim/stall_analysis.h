@@ -1,5 +1,5 @@
-// Why a walker stood still (issue 6, item 4): "every episode that does not reach its goal is
-// explained rather than a freeze in free space". A reactive safety layer may hold a user who
+// Why a walker stood still. Every episode that does not reach its goal must be
+// explained, never a freeze in free space: a reactive safety layer may hold a user who
 // pushes into an obstacle (that is its job); it must never hold one whose intended motion is
 // free. This module tells the two apart from a trial's 40 Hz time series.
 //

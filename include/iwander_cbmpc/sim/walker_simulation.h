@@ -2,7 +2,7 @@
 // both LiDARs are ray-cast at 40 Hz, fused (perception/scan_fusion.h) and handed to the
 // controller every period T; the base integrates the command with its acceleration limits and
 // counts collisions. The same loop serves the demo, the tests, the closed-loop benchmark and
-// the protocol runner (issue 5).
+// the protocol runner.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// A 2D world of static obstacles for the ROS-free simulator (issue 4): what the simulated
+// A 2D world of static obstacles for the ROS-free simulator: what the simulated
 // LiDARs see (ray casts) and what the simulated base collides with (exact rectangle tests).
 //
 // Obstacles are SOLID: circles, boxes (axis-aligned or rotated), simple polygons (convex or

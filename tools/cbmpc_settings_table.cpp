@@ -1,0 +1,118 @@
+// cbmpc_settings_table: prints the core's settings field table (core/settings_fields.h) in the
+// forms the package ships, so that none of them is written by hand.
+//
+//   cbmpc_settings_table --markdown         the README's table of the core settings
+//   cbmpc_settings_table --yaml             the commented section of config/cbmpc_controller.yaml
+//   cbmpc_settings_table --yaml-uncommented every setting at its default, as a parameter file
+//
+// test_settings_docs compares the shipped README and YAML with the first two; a rostest loads
+// the third into the controller node, which must accept every key.
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "command_line.h"
+#include "iwander_cbmpc/core/settings_fields.h"
+
+namespace {
+
+using iwander_cbmpc::CbmpcSettings;
+using iwander_cbmpc::FieldSpec;
+using iwander_cbmpc::FieldType;
+
+constexpr const char* kUsage =
+    "usage: cbmpc_settings_table --markdown | --yaml | --yaml-uncommented\n"
+    "Prints the core settings' field table (include/iwander_cbmpc/core/settings_fields.h) as\n"
+    "the README's markdown table, the commented YAML of config/cbmpc_controller.yaml, or every\n"
+    "setting at its default as a ROS parameter file.\n";
+
+// A number as YAML 1.1 (PyYAML, roslaunch) reads a float: with a dot ("1.0e-08", not "1e-08",
+// which it reads as a string).
+std::string yamlNumber(double v) {
+  std::string s = iwander_cbmpc::numberText(v);
+  if (s.find_first_of(".ni") != std::string::npos) return s;  // has a dot, or nan / inf
+  const std::size_t e = s.find('e');
+  return e == std::string::npos ? s + ".0" : s.substr(0, e) + ".0" + s.substr(e);
+}
+
+std::string yamlValue(const iwander_cbmpc::SettingsField<CbmpcSettings>& f, const CbmpcSettings& s) {
+  std::string text;
+  for (int i = 0; i < f.spec.size; ++i) {
+    const double v = f.get(s, i);
+    const std::string one = f.spec.type == FieldType::kReal ? yamlNumber(v)
+                                                             : iwander_cbmpc::valueText(f.spec, v);
+    text += (i == 0 ? "" : ", ") + one;
+  }
+  return f.spec.size == 1 ? text : "[" + text + "]";
+}
+
+std::string group(const FieldSpec& spec) {
+  const std::string key = spec.key;
+  return key.substr(0, key.find('.'));
+}
+std::string member(const FieldSpec& spec) {
+  const std::string key = spec.key;
+  return key.substr(key.find('.') + 1);
+}
+
+std::string unitText(const FieldSpec& spec) { return spec.unit[0] ? spec.unit : "-"; }
+
+void printYaml(bool commented) {
+  const CbmpcSettings defaults;
+  const char* hash = commented ? "# " : "";
+  std::string current;
+  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
+    if (group(f.spec) != current) {
+      current = group(f.spec);
+      std::printf("%s%s:\n", hash, current.c_str());
+    }
+    const std::string line = "  " + member(f.spec) + ": " + yamlValue(f, defaults);
+    std::string about;
+    if (std::strcmp(f.spec.symbol, "-") != 0) about += std::string(f.spec.symbol) + " ";
+    if (f.spec.unit[0] != '\0') about += std::string("[") + f.spec.unit + "] ";
+    about += iwander_cbmpc::rangeText(f.spec) + " (" + f.spec.source + "): " + f.spec.doc;
+    std::printf("%s%-38s # %s\n", hash, line.c_str(), about.c_str());
+  }
+}
+
+void printMarkdown() {
+  const CbmpcSettings defaults;
+  std::printf("| key | default | unit | range | symbol | source | what it is |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
+    std::string value;
+    for (int i = 0; i < f.spec.size; ++i) {
+      value += (i == 0 ? "" : ", ") + iwander_cbmpc::valueText(f.spec, f.get(defaults, i));
+    }
+    if (f.spec.size > 1) value = "(" + value + ")";
+    std::printf("| `%s` | %s | %s | %s | %s | %s | %s |\n", f.spec.key, value.c_str(),
+                unitText(f.spec).c_str(), iwander_cbmpc::rangeText(f.spec).c_str(), f.spec.symbol,
+                f.spec.source, f.spec.doc);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (argc != 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  if (std::strcmp(argv[1], "--markdown") == 0) {
+    printMarkdown();
+  } else if (std::strcmp(argv[1], "--yaml") == 0) {
+    printYaml(true);
+  } else if (std::strcmp(argv[1], "--yaml-uncommented") == 0) {
+    printYaml(false);
+  } else {
+    std::fprintf(stderr, "unknown option %s\n%s", argv[1], kUsage);
+    return 2;
+  }
+  return 0;
+}
