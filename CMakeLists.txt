@@ -1,5 +1,18 @@
 cmake_minimum_required(VERSION 3.16)
-project(iwander_cbmpc VERSION 0.2.0 LANGUAGES C CXX)
+# One version: the C API header's CBMPC_VERSION_* (its MAJOR is the library's SOVERSION, see the
+# ABI policy in cbmpc.h); package.xml must say the same.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/iwander_cbmpc/cbmpc.h IWANDER_VERSION_LINES
+  REGEX "^#define CBMPC_VERSION_(MAJOR|MINOR|PATCH) [0-9]+$")
+foreach(part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*#define CBMPC_VERSION_${part} ([0-9]+).*" "\\1" IWANDER_VERSION_${part}
+    "${IWANDER_VERSION_LINES}")
+endforeach()
+set(IWANDER_VERSION "${IWANDER_VERSION_MAJOR}.${IWANDER_VERSION_MINOR}.${IWANDER_VERSION_PATCH}")
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/package.xml IWANDER_PACKAGE_XML)
+if(NOT IWANDER_PACKAGE_XML MATCHES "<version>${IWANDER_VERSION}</version>")
+  message(FATAL_ERROR "package.xml's <version> differs from cbmpc.h's CBMPC_VERSION ${IWANDER_VERSION}")
+endif()
+project(iwander_cbmpc VERSION ${IWANDER_VERSION} LANGUAGES C CXX)
 
 # Plain CMake on Debian 12's own ROS 1 packages: no catkin. ROS is linked through pkg-config
 # only (see shared/ROS-NOTES.md: find_package of ROS configs drags catkin in).

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>iwander_cbmpc</name>
-  <version>0.2.0</version>
+  <version>1.0.0</version>
   <description>
     Safety-constrained MPC for the I-WANDER omnidirectional trunk-support walker: an admittance
     reference from the user's wrench, tracked by an MPC whose control barrier functions on the

@@ -43,7 +43,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   constraint_backoff: 1.0e-07          # [m/s] [0, 0.1] (not in paper): SLSQP imposes each CBF row >= this
 #   feasibility_tolerance: 1.0e-06       # [m/s] (0, inf) (not in paper): the plan must keep every exact row to this plus its slack
 #   relative_cost_tolerance: 5.0e-08     # (0, inf) (not in paper): SLSQP's ftol_rel per inner solve
-#   max_inner_iterations: 200            # [1, 1e+05] (not in paper): SLSQP evaluations per inner solve
+#   max_inner_iterations: 200            # [1, 100000] (not in paper): SLSQP evaluations per inner solve
 #   max_outer_iterations: 16             # [1, 1000] (not in paper): working-set updates per step
 #   max_solve_time_s: 0.05               # [s] (0, inf) (not in paper): wall-clock budget of one step
 #   working_set_margin: 0.05             # [m/s] [0, inf) (not in paper): rows below this at the warm start enter the first working set

@@ -1,10 +1,13 @@
 // libFuzzer harness: the C API (cbmpc.h) with random settings and random inputs.
 //
 // Every field of cbmpc_settings may be overridden with any double or int, NaN, +-Inf, negative
-// and huge values included; then a few steps (or explicit solves) with random wrench, velocity
-// and obstacle points, and NULL / short-buffer / lying-count calls. Asserted (abort = crash):
+// and huge values included (the enums with any int, struct_size with any size); then a few
+// steps (or explicit solves) with random wrench, velocity and obstacle points, and NULL /
+// short-buffer / lying-count calls. Asserted (abort = crash):
 //  - cbmpc_validate_settings and cbmpc_create agree; create either fails with a status and
 //    *out == NULL, or succeeds with a handle; messages are NUL-terminated inside their buffer;
+//  - a struct_size other than sizeof(cbmpc_settings) is CBMPC_ERROR_ABI_MISMATCH (message
+//    naming struct_size), any other refusal CBMPC_ERROR_INVALID_SETTING with a message;
 //  - every command is finite and within input_limit (+ feasibility_tolerance, the re-check's
 //    tolerance); a failed step still leaves a finite braking command (outcome FALLBACK) that
 //    adds no speed;
@@ -16,11 +19,13 @@
 // most 1 ms (invalid settings are passed through untouched: they only exercise validation); at
 // most 20 points and 4 calls per input.
 //
-// Input layout (missing bytes read as zero): u32 mask of overridden settings fields (bit i:
-// field i of kFields; components of a vector field share one bit and get one value each), then
-// one encoded value per overridden number (see Reader::value), then u8 calls (1 + b % 4), then
-// per call: u8 flags, 3 wrench values, 3 velocity values, u8 point count (% 21), 2 values per
-// point (and for a solve, 3 (N + 1) reference and 6 history values, ... as below).
+// Input layout (missing bytes read as zero): u64 mask of overridden settings fields (bit i < 32:
+// member i of cbmpc_settings after struct_size, in declaration order, see overrideSettings;
+// components of a vector field share one bit and get one value each; bit 32: struct_size), then
+// one encoded value per overridden number (see Reader::value, Reader::integer, Reader::size),
+// then u8 message buffer size (% 96), u8 calls (1 + b % 4), then per call: u8 flags, 3 wrench
+// values, 3 velocity values, u8 point count (% 21), 2 values per point (and for a solve,
+// 3 (N + 1) reference and 6 history values, ... as below).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -106,6 +111,20 @@ class Reader {
       default: return static_cast<int>(u32());
     }
   }
+  // A struct size around `typical` (sizeof(cbmpc_settings)): a header's neighbours, 0, huge.
+  std::size_t size(std::size_t typical) {
+    const std::uint8_t tag = u8();
+    switch (tag % 8) {
+      case 0: return typical;
+      case 1: return 0;
+      case 2: return typical - sizeof(double);  // a header with one field less
+      case 3: return typical + sizeof(double);  // one with a field more
+      case 4: return SIZE_MAX;
+      case 5: return typical - 128 + static_cast<std::size_t>(u8());
+      case 6: return typical / 2;
+      default: return static_cast<std::size_t>(u64());
+    }
+  }
 
  private:
   const std::uint8_t* data_;
@@ -117,24 +136,34 @@ bool finite3(const double* v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+constexpr int kStructSizeBit = 32;
+static_assert(sizeof(cbmpc_settings) > 128, "Reader::size subtracts up to 128");
+
 void overrideSettings(Reader& in, cbmpc_settings& s) {
-  const std::uint32_t mask = in.u32();
+  const std::uint64_t mask = in.u64();
   int bit = 0;
+  auto on = [&] { return (mask & (std::uint64_t{1} << bit++)) != 0; };
   auto vec = [&](double* v) {
-    if (mask & (1u << bit)) {
+    if (on()) {
       for (int d = 0; d < 3; ++d) v[d] = in.value(v[d]);
     }
-    ++bit;
   };
   auto num = [&](double& v) {
-    if (mask & (1u << bit)) v = in.value(v);
-    ++bit;
+    if (on()) v = in.value(v);
   };
   auto integer = [&](int& v) {
-    if (mask & (1u << bit)) v = in.integer(v);
-    ++bit;
+    if (on()) v = in.integer(v);
   };
-  // Every field of cbmpc_settings, in declaration order (28 fields).
+  // An int-sized C enum gets any int, through its bytes: an out-of-range value is never loaded
+  // as the enum here (UBSan), the library reads the member as an int.
+  auto choice = [&](auto& member) {
+    static_assert(sizeof member == sizeof(int), "the C enums are int-sized");
+    int v;
+    std::memcpy(&v, &member, sizeof v);
+    if (on()) v = in.integer(v);
+    std::memcpy(&member, &v, sizeof v);
+  };
+  // Every field of cbmpc_settings after struct_size, in declaration order (32 fields).
   vec(s.admittance_mass);
   vec(s.admittance_damping);
   num(s.footprint_half_length);
@@ -150,8 +179,12 @@ void overrideSettings(Reader& in, cbmpc_settings& s) {
   num(s.slack_weight_quadratic);
   integer(s.max_obstacles);
   num(s.safety_margin);
-  integer(s.row_face);
+  choice(s.row_face);
   num(s.corner_face_margin);
+  num(s.near_end_beam_angle);
+  choice(s.effort_term);
+  choice(s.jerk_term);
+  num(s.yaw_band);
   num(s.inner_constraint_tolerance);
   num(s.constraint_backoff);
   num(s.feasibility_tolerance);
@@ -163,6 +196,8 @@ void overrideSettings(Reader& in, cbmpc_settings& s) {
   num(s.bound_activation_ratio);
   vec(s.braking_deceleration);
   vec(s.braking_jerk);
+  FUZZ_CHECK(bit == kStructSizeBit, "%d settings fields, expected %d", bit, kStructSizeBit);
+  if (mask & (std::uint64_t{1} << kStructSizeBit)) s.struct_size = in.size(s.struct_size);
 }
 
 // Only valid settings are clamped, to values that are still valid (every lower bound is below
@@ -202,7 +237,8 @@ void checkNullHandle() {
              "faces(NULL)");
   FUZZ_CHECK(cbmpc_step_message(nullptr) != nullptr, "step_message(NULL)");
   FUZZ_CHECK(cbmpc_last_error(nullptr) != nullptr, "last_error(NULL)");
-  FUZZ_CHECK(cbmpc_default_settings(nullptr) == CBMPC_ERROR_NULL_ARGUMENT, "defaults(NULL)");
+  FUZZ_CHECK(cbmpc_default_settings(nullptr, sizeof(cbmpc_settings)) == CBMPC_ERROR_NULL_ARGUMENT,
+             "defaults(NULL)");
   FUZZ_CHECK(cbmpc_validate_settings(nullptr, nullptr, 0) == CBMPC_ERROR_NULL_ARGUMENT,
              "validate(NULL)");
   cbmpc_destroy(nullptr);
@@ -302,9 +338,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   checkNullHandle();
 
   cbmpc_settings s;
-  FUZZ_CHECK(cbmpc_default_settings(&s) == CBMPC_OK, "defaults");
+  FUZZ_CHECK(cbmpc_default_settings(&s, sizeof s) == CBMPC_OK, "defaults");
+  FUZZ_CHECK(s.struct_size == sizeof s, "defaults: struct_size %zu", s.struct_size);
   overrideSettings(in, s);
   boundWork(s);
+
+  // The status says what is wrong, and a full message names it.
+  {
+    char full[2048];
+    const cbmpc_status status = cbmpc_validate_settings(&s, full, sizeof full);
+    checkMessage(full, sizeof full);
+    if (s.struct_size != sizeof(cbmpc_settings)) {
+      FUZZ_CHECK(status == CBMPC_ERROR_ABI_MISMATCH, "struct_size %zu: validate %d",
+                 s.struct_size, status);
+      FUZZ_CHECK(std::strstr(full, "struct_size") != nullptr, "ABI message \"%s\"", full);
+    } else {
+      FUZZ_CHECK(status == CBMPC_OK || status == CBMPC_ERROR_INVALID_SETTING, "validate %d",
+                 status);
+      FUZZ_CHECK((status == CBMPC_OK) == (full[0] == '\0'), "validate %d, message \"%s\"",
+                 status, full);
+    }
+  }
 
   // A message buffer of random size (0 included) for validate and create.
   const std::size_t message_size = in.u8() % 96;

@@ -171,6 +171,11 @@ def integer(v):
     return bytes([7]) + struct.pack("<i", v)
 
 
+def size(v):
+    """A struct_size value, raw (Reader::size)."""
+    return bytes([7]) + struct.pack("<Q", v)
+
+
 def calls(message_size, count):
     """The message buffer size byte and the call count byte (1 + b % 4 calls)."""
     return bytes([message_size, count - 1])
@@ -186,27 +191,35 @@ def step_call(flags, wrench_xyz, velocity, points):
     return out
 
 
-# Field bits of fuzz_capi.cpp overrideSettings(), in declaration order.
+# Field bits of fuzz_capi.cpp overrideSettings(): the members of cbmpc_settings after
+# struct_size, in declaration order (bits 0 .. 31), then struct_size (bit 32).
 FIELDS = ["admittance_mass", "admittance_damping", "footprint_half_length",
           "footprint_half_width", "horizon_steps", "step_time", "weight_tracking",
           "weight_effort", "weight_jerk", "cbf_rate", "input_limit", "slack_weight_linear",
           "slack_weight_quadratic", "max_obstacles", "safety_margin", "row_face",
-          "corner_face_margin",
+          "corner_face_margin", "near_end_beam_angle", "effort_term", "jerk_term", "yaw_band",
           "inner_constraint_tolerance", "constraint_backoff", "feasibility_tolerance",
           "relative_cost_tolerance", "max_inner_iterations", "max_outer_iterations",
           "max_solve_time", "working_set_margin", "bound_activation_ratio",
-          "braking_deceleration", "braking_jerk"]
+          "braking_deceleration", "braking_jerk", "struct_size"]
+assert len(FIELDS) == 33 and FIELDS.index("struct_size") == 32
+
+# sizeof(cbmpc_settings) of cbmpc.h 0.2.0 (no struct_size; test_capi_contract's
+# cbmpc_settings_v0_2) on x86_64.
+SETTINGS_V0_2_SIZE = 344
 
 
 def settings(overrides):
-    """overrides: {field: encoded bytes} in declaration order."""
+    """overrides: {field: encoded bytes}; the payload is in bit order."""
+    unknown = set(overrides) - set(FIELDS)
+    assert not unknown, unknown
     mask = 0
     payload = b""
     for i, name in enumerate(FIELDS):
         if name in overrides:
             mask |= 1 << i
             payload += overrides[name]
-    return struct.pack("<I", mask) + payload
+    return struct.pack("<Q", mask) + payload
 
 
 def capi_seeds():
@@ -257,6 +270,34 @@ def capi_seeds():
         step_call(0, (math.nan, 0, 0), (0.2, 0, 0), []),
         "reset_between_steps": settings({"horizon_steps": integer(10)}) + calls(64, 2) +
         step_call(0, (40, 0, 0), (0.5, 0, 0), wall) + step_call(1, (40, 0, 0), (0.0, 0, 0), wall),
+        # The literal cost terms of Eq. 3, the yaw band off and the widest near-end beam, at a
+        # corner (the settings added in 1.0).
+        "absolute_terms_corner": settings({
+            "horizon_steps": integer(10),
+            "near_end_beam_angle": exact(math.pi / 4),
+            "effort_term": integer(0),
+            "jerk_term": integer(0),
+            "yaw_band": exact(-1.0),
+        }) + calls(64, 2) +
+        step_call(0, (20, -30, 2), (0.2, -0.3, 0.1), corner) +
+        step_call(0, (30, 0, 0), (0.3, 0, 0), wall),
+        # Enum members outside their values, a beam angle beyond pi/4 and a NaN yaw band.
+        "invalid_new_fields": settings({
+            "row_face": integer(2),
+            "effort_term": integer(-1),
+            "jerk_term": integer(1 << 30),
+            "near_end_beam_angle": exact(1.0),
+            "yaw_band": special(1),
+        }) + calls(80, 1),
+        # A program built against cbmpc.h 0.2: struct_size is the old struct's size.
+        "abi_struct_size_v0_2": settings({"struct_size": size(SETTINGS_V0_2_SIZE)}) +
+        calls(80, 1),
+        # struct_size 0 (a caller that never called cbmpc_default_settings) and an invalid
+        # field: the size wins.
+        "abi_struct_size_zero_and_invalid_mass": settings({
+            "admittance_mass": special(1) + typical() + typical(),
+            "struct_size": bytes([1]),
+        }) + calls(80, 1),
     }
     return seeds
 

@@ -64,13 +64,25 @@ add_test(NAME test_capi_c COMMAND test_capi_c)
 set_tests_properties(test_capi_c PROPERTIES LABELS "unit;capi")
 
 add_executable(test_capi_contract capi/test_capi_contract.cpp)
-target_link_libraries(test_capi_contract PRIVATE iwander_cbmpc_capi GTest::gtest GTest::gtest_main)
+# The core too: the suite checks the C settings struct against the core's field table.
+target_link_libraries(test_capi_contract PRIVATE iwander_cbmpc_capi iwander_cbmpc_core GTest::gtest
+  GTest::gtest_main)
 iwander_warnings(test_capi_contract)
 # The suite replaces the global operator new/delete (malloc/free) to count allocations; GCC 12
 # then reports inlined std::allocator pairs as mismatched, which they are not.
 target_compile_options(test_capi_contract PRIVATE -Wno-mismatched-new-delete)
 add_test(NAME test_capi_contract COMMAND test_capi_contract --gtest_color=no)
 set_tests_properties(test_capi_contract PROPERTIES LABELS "unit;capi")
+
+# The ABI policy (cbmpc.h): the SONAME carries CBMPC_VERSION_MAJOR, the project's major version.
+# (CMAKE_READELF: the binutils readelf CMake found for the toolchain.)
+set(IWANDER_READELF readelf)
+if(CMAKE_READELF)
+  set(IWANDER_READELF ${CMAKE_READELF})
+endif()
+add_test(NAME test_capi_soname COMMAND ${IWANDER_READELF} -d $<TARGET_FILE:iwander_cbmpc_capi>)
+set_tests_properties(test_capi_soname PROPERTIES LABELS "unit;capi"
+  PASS_REGULAR_EXPRESSION "\\(SONAME\\)[^\n]*\\[libcbmpc\\.so\\.${PROJECT_VERSION_MAJOR}\\]")
 
 add_test(NAME test_capi_ctypes
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_ctypes.py

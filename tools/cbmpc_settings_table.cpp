@@ -77,6 +77,16 @@ void printYaml(bool commented) {
   }
 }
 
+// A markdown table cell: a '|' of the text must not end the cell.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 void printMarkdown() {
   const CbmpcSettings defaults;
   std::printf("| key | default | unit | range | symbol | source | what it is |\n");
@@ -87,9 +97,9 @@ void printMarkdown() {
       value += (i == 0 ? "" : ", ") + iwander_cbmpc::valueText(f.spec, f.get(defaults, i));
     }
     if (f.spec.size > 1) value = "(" + value + ")";
-    std::printf("| `%s` | %s | %s | %s | %s | %s | %s |\n", f.spec.key, value.c_str(),
-                unitText(f.spec).c_str(), iwander_cbmpc::rangeText(f.spec).c_str(), f.spec.symbol,
-                f.spec.source, f.spec.doc);
+    std::printf("| `%s` | %s | %s | %s | %s | %s | %s |\n", f.spec.key, cell(value).c_str(),
+                unitText(f.spec).c_str(), cell(iwander_cbmpc::rangeText(f.spec)).c_str(),
+                f.spec.symbol, f.spec.source, cell(f.spec.doc).c_str());
   }
 }
 

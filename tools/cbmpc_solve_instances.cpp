@@ -33,7 +33,10 @@ void readVector3(const json& j, double* out) {
 }
 
 bool settingsFromParams(const json& p, cbmpc_settings& s, std::string& why) {
-  cbmpc_default_settings(&s);
+  if (cbmpc_default_settings(&s, sizeof s) != CBMPC_OK) {
+    why = std::string("the C API library ") + cbmpc_version() + " refuses this header's settings";
+    return false;
+  }
   s.horizon_steps = p.at("N").get<int>();
   s.step_time = p.at("T").get<double>();
   readVector3(p.at("M"), s.admittance_mass);

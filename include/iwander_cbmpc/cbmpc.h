@@ -11,6 +11,14 @@
  *  - inputs are borrowed with explicit lengths, outputs are caller-allocated arrays;
  *  - no exception, abort or print crosses this boundary; cbmpc_destroy(NULL) is a no-op.
  *
+ * ABI policy. The library's SONAME carries CBMPC_VERSION_MAJOR (libcbmpc.so.1): any change of
+ * a struct layout, an enum value or a signature bumps it, so a program built against another
+ * major version does not load. Within a major version, fields are only appended. The settings
+ * struct starts with struct_size, which cbmpc_default_settings() sets to the caller's
+ * sizeof(cbmpc_settings); cbmpc_validate_settings() and cbmpc_create() refuse a struct_size
+ * this library does not know (CBMPC_ERROR_ABI_MISMATCH) without reading further. The other
+ * structs have the layout of the header whose settings created the handle.
+ *
  * Units are SI: m, s, rad, N, N m. Frames: everything is in the base frame at the current
  * control step (the start frame of the horizon). Arrays of vectors are row-major:
  * `u[3 * k + d]` is channel d (vx, vy, omega) of step k; `states[3 * k + d]` is (x, y, theta).
@@ -36,13 +44,13 @@ extern "C" {
 #endif
 
 /** Version of this header; cbmpc_version() reports the library's. */
-#define CBMPC_VERSION_MAJOR 0
-#define CBMPC_VERSION_MINOR 2
+#define CBMPC_VERSION_MAJOR 1
+#define CBMPC_VERSION_MINOR 0
 #define CBMPC_VERSION_PATCH 0
 
 typedef struct cbmpc_controller cbmpc_controller;
 
-/** Call status. Each invalid setting has its own code. */
+/** Call status. */
 typedef enum cbmpc_status {
   CBMPC_OK = 0,
   CBMPC_ERROR_NULL_ARGUMENT = 1,      /**< a required pointer was NULL */
@@ -52,35 +60,8 @@ typedef enum cbmpc_status {
   CBMPC_ERROR_OUT_OF_MEMORY = 5,
   CBMPC_ERROR_INTERNAL = 6,           /**< a bug: please report the cbmpc_last_error() text */
   CBMPC_ERROR_NO_RESULT = 7,          /**< a getter was called before any step or solve */
-  /* Invalid settings, one code per field (see cbmpc_settings for the bounds). */
-  CBMPC_ERROR_INVALID_ADMITTANCE_MASS = 20,
-  CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING = 21,
-  CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH = 22,
-  CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH = 23,
-  CBMPC_ERROR_INVALID_HORIZON_STEPS = 24,
-  CBMPC_ERROR_INVALID_STEP_TIME = 25,
-  CBMPC_ERROR_INVALID_WEIGHT_TRACKING = 26,
-  CBMPC_ERROR_INVALID_WEIGHT_EFFORT = 27,
-  CBMPC_ERROR_INVALID_WEIGHT_JERK = 28,
-  CBMPC_ERROR_INVALID_CBF_RATE = 29,
-  CBMPC_ERROR_INVALID_INPUT_LIMIT = 30,
-  CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR = 31,
-  CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC = 32,
-  CBMPC_ERROR_INVALID_MAX_OBSTACLES = 33,
-  CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE = 34,
-  CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE = 35,
-  CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE = 36,
-  CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS = 37,
-  CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS = 38,
-  CBMPC_ERROR_INVALID_MAX_SOLVE_TIME = 39,
-  CBMPC_ERROR_INVALID_WORKING_SET_MARGIN = 40,
-  CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO = 41,
-  CBMPC_ERROR_INVALID_BRAKING_DECELERATION = 42,
-  CBMPC_ERROR_INVALID_BRAKING_JERK = 43,
-  CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF = 44,
-  CBMPC_ERROR_INVALID_SAFETY_MARGIN = 45,
-  CBMPC_ERROR_INVALID_ROW_FACE = 46,
-  CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN = 47
+  CBMPC_ERROR_ABI_MISMATCH = 8,       /**< settings.struct_size is not one this library knows */
+  CBMPC_ERROR_INVALID_SETTING = 9     /**< a setting outside its range; the message names it */
 } cbmpc_status;
 
 /** What the step commanded. */
@@ -99,41 +80,59 @@ typedef enum cbmpc_fallback_reason {
   CBMPC_FALLBACK_RECHECK_FAILED = 5
 } cbmpc_fallback_reason;
 
-/** All parameters. Fill with cbmpc_default_settings() and change what you need. */
+/** Face rule of a CBF row beyond a footprint corner (settings key ocp.row_face). */
+typedef enum cbmpc_row_face {
+  CBMPC_ROW_FACE_LARGEST_VALUE = 0,  /**< the larger face value (paper Eq. 12b) */
+  CBMPC_ROW_FACE_LARGEST_ROW = 1     /**< the separating face with the larger row */
+} cbmpc_row_face;
+
+/** What the effort and jerk weights penalise (ocp.effort_term, ocp.jerk_term). */
+typedef enum cbmpc_input_penalty {
+  CBMPC_PENALTY_ABSOLUTE = 0,            /**< u itself (paper Eq. 3 read literally) */
+  CBMPC_PENALTY_REFERENCE_DEVIATION = 1  /**< u - u_ref: free space costs nothing */
+} cbmpc_input_penalty;
+
+/** All parameters. Fill with cbmpc_default_settings() and change what you need. Each field is
+ *  the core setting named beside it; its unit, safe range, default and meaning are in the
+ *  README's settings table (generated from the core's field table, settings_fields.h). Triples
+ *  are (x, y, theta) or (vx, vy, omega). */
 typedef struct cbmpc_settings {
-  double admittance_mass[3];        /**< M_adm diag [kg, kg, kg m^2], > 0 (20, 20, 20) */
-  double admittance_damping[3];     /**< D_adm diag [N s/m, N s/m, N m s/rad], > 0 (20, 20, 20) */
-  double footprint_half_length;     /**< a [m], > 0 (0.45) */
-  double footprint_half_width;      /**< b [m], > 0 (0.40) */
-  int horizon_steps;                /**< N, 2..200 (20) */
-  double step_time;                 /**< T [s], > 0 (0.1) */
-  double weight_tracking[3];        /**< Q diag, > 0 (15, 15, 45) */
-  double weight_effort[3];          /**< R diag, > 0 (25, 25, 50) */
-  double weight_jerk[3];            /**< K diag, >= 0 (0.1, 0.1, 0.3) */
-  double cbf_rate;                  /**< gamma [1/s], > 0 (1) */
-  double input_limit[3];            /**< |u| bound [m/s, m/s, rad/s], > 0 (1, 1, 1.5) */
-  double slack_weight_linear;       /**< rho_1, >= 0 (1e4) */
-  double slack_weight_quadratic;    /**< rho_2, > 0 (1e4) */
-  int max_obstacles;                /**< N_obs, 0..1000 (20) */
-  double safety_margin;             /**< distance kept from every point by cbmpc_step [m], >= 0 (0.01);
-                                         cbmpc_solve_problem uses the exact problem (0) */
-  int row_face;                     /**< face a CBF row imposes beyond a footprint corner in
-                                         cbmpc_step: 0 the larger face value (paper Eq. 12b),
-                                         1 the separating face with the larger row (1);
-                                         cbmpc_solve_problem uses the paper's (0) */
-  double corner_face_margin;        /**< with row_face 1, the smaller face must separate the
-                                         point by floor + this [m], >= 0 (0.02) */
-  double inner_constraint_tolerance; /**< NLopt row tolerance [m/s], > 0 (1e-8) */
-  double constraint_backoff;        /**< SLSQP imposes rows >= this [m/s], 0..0.1 (1e-7) */
-  double feasibility_tolerance;     /**< exact re-check tolerance [m/s], > 0 (1e-6) */
-  double relative_cost_tolerance;   /**< SLSQP ftol_rel, > 0 (5e-8) */
-  int max_inner_iterations;         /**< SLSQP evaluations per run, 1..100000 (200) */
-  int max_outer_iterations;         /**< working-set updates per step, 1..1000 (16) */
-  double max_solve_time;            /**< budget per step [s], > 0 (0.05) */
-  double working_set_margin;        /**< first working set: rows below this [m/s], >= 0 (0.05) */
-  double bound_activation_ratio;    /**< bounds enter above this fraction, (0, 1] (0.95) */
-  double braking_deceleration[3];   /**< fallback [m/s^2, m/s^2, rad/s^2], > 0 (1, 1, 2) */
-  double braking_jerk[3];           /**< fallback [m/s^3, m/s^3, rad/s^3], > 0 (4, 4, 8) */
+  size_t struct_size;               /**< sizeof(cbmpc_settings) of the caller's header */
+  double admittance_mass[3];        /**< admittance.mass */
+  double admittance_damping[3];     /**< admittance.damping */
+  double footprint_half_length;     /**< footprint.half_length */
+  double footprint_half_width;      /**< footprint.half_width */
+  int horizon_steps;                /**< ocp.horizon_steps */
+  double step_time;                 /**< ocp.step_s */
+  double weight_tracking[3];        /**< ocp.weight_tracking */
+  double weight_effort[3];          /**< ocp.weight_effort */
+  double weight_jerk[3];            /**< ocp.weight_jerk */
+  double cbf_rate;                  /**< ocp.cbf_rate */
+  double input_limit[3];            /**< ocp.input_limit */
+  double slack_weight_linear;       /**< ocp.slack_weight_linear */
+  double slack_weight_quadratic;    /**< ocp.slack_weight_quadratic */
+  int max_obstacles;                /**< ocp.max_obstacles */
+  double safety_margin;             /**< ocp.safety_margin (cbmpc_step only; cbmpc_solve_problem
+                                         solves the exact problem) */
+  cbmpc_row_face row_face;          /**< ocp.row_face (cbmpc_step only; cbmpc_solve_problem
+                                         uses the paper's) */
+  double corner_face_margin;        /**< ocp.corner_face_margin */
+  double near_end_beam_angle;       /**< ocp.near_end_beam_angle */
+  cbmpc_input_penalty effort_term;  /**< ocp.effort_term (cbmpc_step only; cbmpc_solve_problem
+                                         uses the paper's literal terms) */
+  cbmpc_input_penalty jerk_term;    /**< ocp.jerk_term (cbmpc_step only) */
+  double yaw_band;                  /**< ocp.yaw_band (cbmpc_step only) */
+  double inner_constraint_tolerance; /**< solver.inner_constraint_tolerance */
+  double constraint_backoff;        /**< solver.constraint_backoff */
+  double feasibility_tolerance;     /**< solver.feasibility_tolerance */
+  double relative_cost_tolerance;   /**< solver.relative_cost_tolerance */
+  int max_inner_iterations;         /**< solver.max_inner_iterations */
+  int max_outer_iterations;         /**< solver.max_outer_iterations */
+  double max_solve_time;            /**< solver.max_solve_time_s */
+  double working_set_margin;        /**< solver.working_set_margin */
+  double bound_activation_ratio;    /**< solver.bound_activation_ratio */
+  double braking_deceleration[3];   /**< braking.deceleration */
+  double braking_jerk[3];           /**< braking.jerk */
 } cbmpc_settings;
 
 /** One control period's measurements, all in the base frame now. */
@@ -165,8 +164,6 @@ typedef struct cbmpc_step_info {
   int intrusions;              /**< points inside the footprint at the start */
   double max_violation;        /**< exact constraint violation of the plan [m/s] */
   double cost;                 /**< J of the plan (0 when braking) */
-  double max_multiplier_sum;   /**< always 0: no multiplier certificate is computed (the slack
-                                    is used only when the hard problem has no solution) */
   int iterations;              /**< SLSQP objective evaluations */
   int inner_solves;            /**< SLSQP runs (working-set updates) */
   int working_rows;            /**< most CBF rows in one SLSQP run */
@@ -175,7 +172,8 @@ typedef struct cbmpc_step_info {
   size_t n_points;             /**< points of the step, the width of the face array */
 } cbmpc_step_info;
 
-/** "0.1.0": the library's version (may differ from the header's CBMPC_VERSION_*). */
+/** The library's version, "MAJOR.MINOR.PATCH" (may differ from this header's
+ *  CBMPC_VERSION_*; the MAJOR of a library that loaded equals the one it was linked against). */
 CBMPC_API const char* cbmpc_version(void);
 
 /** A static string naming the status; never NULL. */
@@ -183,11 +181,14 @@ CBMPC_API const char* cbmpc_status_string(cbmpc_status status);
 CBMPC_API const char* cbmpc_outcome_string(cbmpc_outcome outcome);
 CBMPC_API const char* cbmpc_fallback_reason_string(cbmpc_fallback_reason reason);
 
-/** Writes the defaults (paper Table II and the documented values) into every field. */
-CBMPC_API cbmpc_status cbmpc_default_settings(cbmpc_settings* settings);
+/** Writes the defaults (paper Table II and the documented values) into every field and
+ *  struct_size into settings->struct_size. Pass sizeof(cbmpc_settings): a size this library
+ *  does not know returns CBMPC_ERROR_ABI_MISMATCH and writes nothing. */
+CBMPC_API cbmpc_status cbmpc_default_settings(cbmpc_settings* settings, size_t struct_size);
 
-/** CBMPC_OK if the settings are usable, else the code of the first invalid field. If `message`
- *  is not NULL, up to `message_size` bytes of a description are written (NUL-terminated). */
+/** CBMPC_OK if the settings are usable; CBMPC_ERROR_ABI_MISMATCH for an unknown struct_size;
+ *  else CBMPC_ERROR_INVALID_SETTING. If `message` is not NULL, up to `message_size` bytes of a
+ *  description naming every invalid field are written (NUL-terminated). */
 CBMPC_API cbmpc_status cbmpc_validate_settings(const cbmpc_settings* settings, char* message,
                                                size_t message_size);
 
@@ -232,8 +233,9 @@ CBMPC_API cbmpc_status cbmpc_get_reference(const cbmpc_controller* controller, d
 /** N doubles: s_0 .. s_{N-1}. */
 CBMPC_API cbmpc_status cbmpc_get_slack(const cbmpc_controller* controller, double* slack,
                                        size_t length);
-/** N * n_points ints: faces[k * n_points + i] = argmax face (0 front, 1 back, 2 left,
- *  3 right) of point i at predicted step k. */
+/** N * n_points ints: faces[k * n_points + i] = the face (0 front, 1 back, 2 left, 3 right)
+ *  whose CBF row holds point i at predicted step k: the larger face value, or beyond a corner
+ *  the face row_face chooses (which may be the smaller one). */
 CBMPC_API cbmpc_status cbmpc_get_active_faces(const cbmpc_controller* controller, int* faces,
                                               size_t length);
 

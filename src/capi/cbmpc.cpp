@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdio>
 #include <cmath>
 #include <cstring>
@@ -10,9 +11,12 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 
 struct cbmpc_controller {
   explicit cbmpc_controller(const iwander_cbmpc::CbmpcSettings& settings)
@@ -43,88 +47,118 @@ void copy3(const Eigen::Vector3d& in, double* out) {
   for (int d = 0; d < 3; ++d) out[d] = in[d];
 }
 
+// The C struct's members by core settings key. Their types follow the core's field table
+// (settings_fields.h): a real is a double, a triple three doubles, an integer or a choice an int
+// (the C enums are int-sized). test_capi_contract checks that every row of the table has its
+// member here and that every member of the struct is reached.
+struct CField {
+  const char* core_key;
+  const char* c_name;
+  std::size_t offset;
+};
+
+#define IWANDER_C_FIELD(key, member) CField{key, #member, offsetof(cbmpc_settings, member)}
+const CField kCFields[] = {
+    IWANDER_C_FIELD("admittance.mass", admittance_mass),
+    IWANDER_C_FIELD("admittance.damping", admittance_damping),
+    IWANDER_C_FIELD("footprint.half_length", footprint_half_length),
+    IWANDER_C_FIELD("footprint.half_width", footprint_half_width),
+    IWANDER_C_FIELD("ocp.horizon_steps", horizon_steps),
+    IWANDER_C_FIELD("ocp.step_s", step_time),
+    IWANDER_C_FIELD("ocp.weight_tracking", weight_tracking),
+    IWANDER_C_FIELD("ocp.weight_effort", weight_effort),
+    IWANDER_C_FIELD("ocp.weight_jerk", weight_jerk),
+    IWANDER_C_FIELD("ocp.cbf_rate", cbf_rate),
+    IWANDER_C_FIELD("ocp.input_limit", input_limit),
+    IWANDER_C_FIELD("ocp.slack_weight_linear", slack_weight_linear),
+    IWANDER_C_FIELD("ocp.slack_weight_quadratic", slack_weight_quadratic),
+    IWANDER_C_FIELD("ocp.max_obstacles", max_obstacles),
+    IWANDER_C_FIELD("ocp.safety_margin", safety_margin),
+    IWANDER_C_FIELD("ocp.row_face", row_face),
+    IWANDER_C_FIELD("ocp.corner_face_margin", corner_face_margin),
+    IWANDER_C_FIELD("ocp.near_end_beam_angle", near_end_beam_angle),
+    IWANDER_C_FIELD("ocp.effort_term", effort_term),
+    IWANDER_C_FIELD("ocp.jerk_term", jerk_term),
+    IWANDER_C_FIELD("ocp.yaw_band", yaw_band),
+    IWANDER_C_FIELD("solver.inner_constraint_tolerance", inner_constraint_tolerance),
+    IWANDER_C_FIELD("solver.constraint_backoff", constraint_backoff),
+    IWANDER_C_FIELD("solver.feasibility_tolerance", feasibility_tolerance),
+    IWANDER_C_FIELD("solver.relative_cost_tolerance", relative_cost_tolerance),
+    IWANDER_C_FIELD("solver.max_inner_iterations", max_inner_iterations),
+    IWANDER_C_FIELD("solver.max_outer_iterations", max_outer_iterations),
+    IWANDER_C_FIELD("solver.max_solve_time_s", max_solve_time),
+    IWANDER_C_FIELD("solver.working_set_margin", working_set_margin),
+    IWANDER_C_FIELD("solver.bound_activation_ratio", bound_activation_ratio),
+    IWANDER_C_FIELD("braking.deceleration", braking_deceleration),
+    IWANDER_C_FIELD("braking.jerk", braking_jerk),
+};
+#undef IWANDER_C_FIELD
+static_assert(sizeof(cbmpc_row_face) == sizeof(int) && sizeof(cbmpc_input_penalty) == sizeof(int),
+              "the C enums are stored as int");
+
+// Each C member with its core row; throws if the two tables disagree (a bug, reported as
+// CBMPC_ERROR_INTERNAL by the callers).
+struct BoundField {
+  const CField* c;
+  const iwander_cbmpc::SettingsField<CbmpcSettings>* core;
+};
+const std::vector<BoundField>& boundFields() {
+  static const std::vector<BoundField> bound = [] {
+    std::vector<BoundField> out;
+    for (const CField& f : kCFields) {
+      const auto* row = iwander_cbmpc::findCbmpcSettingsField(f.core_key);
+      if (row == nullptr) throw std::logic_error(std::string("no core setting ") + f.core_key);
+      out.push_back({&f, row});
+    }
+    if (out.size() != iwander_cbmpc::cbmpcSettingsFields().size()) {
+      throw std::logic_error("the C settings struct lacks a core setting");
+    }
+    return out;
+  }();
+  return bound;
+}
+
+bool isIntegral(const iwander_cbmpc::FieldSpec& spec) {
+  return spec.type != iwander_cbmpc::FieldType::kReal;
+}
+
 CbmpcSettings toCore(const cbmpc_settings& s) {
   CbmpcSettings c;
-  copy3(s.admittance_mass, c.admittance.mass);
-  copy3(s.admittance_damping, c.admittance.damping);
-  c.footprint.half_length = s.footprint_half_length;
-  c.footprint.half_width = s.footprint_half_width;
-  c.ocp.horizon_steps = s.horizon_steps;
-  c.ocp.step_s = s.step_time;
-  copy3(s.weight_tracking, c.ocp.weight_tracking);
-  copy3(s.weight_effort, c.ocp.weight_effort);
-  copy3(s.weight_jerk, c.ocp.weight_jerk);
-  c.ocp.cbf_rate = s.cbf_rate;
-  copy3(s.input_limit, c.ocp.input_limit);
-  c.ocp.slack_weight_linear = s.slack_weight_linear;
-  c.ocp.slack_weight_quadratic = s.slack_weight_quadratic;
-  c.ocp.max_obstacles = s.max_obstacles;
-  c.ocp.safety_margin = s.safety_margin;
-  // An out-of-range code stays out of range, for validate() to name.
-  c.ocp.row_face = static_cast<iwander_cbmpc::RowFace>(s.row_face);
-  c.ocp.corner_face_margin = s.corner_face_margin;
-  c.solver.inner_constraint_tolerance = s.inner_constraint_tolerance;
-  c.solver.constraint_backoff = s.constraint_backoff;
-  c.solver.feasibility_tolerance = s.feasibility_tolerance;
-  c.solver.relative_cost_tolerance = s.relative_cost_tolerance;
-  c.solver.max_inner_iterations = s.max_inner_iterations;
-  c.solver.max_outer_iterations = s.max_outer_iterations;
-  c.solver.max_solve_time_s = s.max_solve_time;
-  c.solver.working_set_margin = s.working_set_margin;
-  c.solver.bound_activation_ratio = s.bound_activation_ratio;
-  copy3(s.braking_deceleration, c.braking.deceleration);
-  copy3(s.braking_jerk, c.braking.jerk);
+  const auto* base = reinterpret_cast<const unsigned char*>(&s);
+  for (const BoundField& f : boundFields()) {
+    for (int i = 0; i < f.core->spec.size; ++i) {
+      double value = 0.0;
+      if (isIntegral(f.core->spec)) {
+        int v = 0;
+        std::memcpy(&v, base + f.c->offset + i * sizeof(int), sizeof v);
+        value = v;  // an out-of-range value stays out of range, for validate() to name
+      } else {
+        std::memcpy(&value, base + f.c->offset + i * sizeof(double), sizeof value);
+      }
+      f.core->set(c, i, value);
+    }
+  }
   return c;
 }
 
-// The core names each violation by its settings key; the C API gives each field its own code
-// and names the C field in messages.
-struct FieldEntry {
-  const char* core_key;
-  const char* c_field;
-  cbmpc_status status;
-};
+void fromCore(const CbmpcSettings& c, cbmpc_settings& s) {
+  auto* base = reinterpret_cast<unsigned char*>(&s);
+  for (const BoundField& f : boundFields()) {
+    for (int i = 0; i < f.core->spec.size; ++i) {
+      const double value = f.core->get(c, i);
+      if (isIntegral(f.core->spec)) {
+        const int v = static_cast<int>(value);
+        std::memcpy(base + f.c->offset + i * sizeof(int), &v, sizeof v);
+      } else {
+        std::memcpy(base + f.c->offset + i * sizeof(double), &value, sizeof value);
+      }
+    }
+  }
+}
 
-const FieldEntry kFields[] = {
-    {"admittance.mass", "admittance_mass", CBMPC_ERROR_INVALID_ADMITTANCE_MASS},
-    {"admittance.damping", "admittance_damping", CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING},
-    {"footprint.half_length", "footprint_half_length", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH},
-    {"footprint.half_width", "footprint_half_width", CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH},
-    {"ocp.horizon_steps", "horizon_steps", CBMPC_ERROR_INVALID_HORIZON_STEPS},
-    {"ocp.step_s", "step_time", CBMPC_ERROR_INVALID_STEP_TIME},
-    {"ocp.weight_tracking", "weight_tracking", CBMPC_ERROR_INVALID_WEIGHT_TRACKING},
-    {"ocp.weight_effort", "weight_effort", CBMPC_ERROR_INVALID_WEIGHT_EFFORT},
-    {"ocp.weight_jerk", "weight_jerk", CBMPC_ERROR_INVALID_WEIGHT_JERK},
-    {"ocp.cbf_rate", "cbf_rate", CBMPC_ERROR_INVALID_CBF_RATE},
-    {"ocp.input_limit", "input_limit", CBMPC_ERROR_INVALID_INPUT_LIMIT},
-    {"ocp.slack_weight_linear", "slack_weight_linear", CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR},
-    {"ocp.slack_weight_quadratic", "slack_weight_quadratic",
-     CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC},
-    {"ocp.max_obstacles", "max_obstacles", CBMPC_ERROR_INVALID_MAX_OBSTACLES},
-    {"ocp.safety_margin", "safety_margin", CBMPC_ERROR_INVALID_SAFETY_MARGIN},
-    {"ocp.row_face", "row_face", CBMPC_ERROR_INVALID_ROW_FACE},
-    {"ocp.corner_face_margin", "corner_face_margin", CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN},
-    {"solver.inner_constraint_tolerance", "inner_constraint_tolerance",
-     CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE},
-    {"solver.constraint_backoff", "constraint_backoff", CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF},
-    {"solver.feasibility_tolerance", "feasibility_tolerance",
-     CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE},
-    {"solver.relative_cost_tolerance", "relative_cost_tolerance",
-     CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE},
-    {"solver.max_inner_iterations", "max_inner_iterations",
-     CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS},
-    {"solver.max_outer_iterations", "max_outer_iterations",
-     CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS},
-    {"solver.max_solve_time_s", "max_solve_time", CBMPC_ERROR_INVALID_MAX_SOLVE_TIME},
-    {"solver.working_set_margin", "working_set_margin", CBMPC_ERROR_INVALID_WORKING_SET_MARGIN},
-    {"solver.bound_activation_ratio", "bound_activation_ratio",
-     CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO},
-    {"braking.deceleration", "braking_deceleration", CBMPC_ERROR_INVALID_BRAKING_DECELERATION},
-    {"braking.jerk", "braking_jerk", CBMPC_ERROR_INVALID_BRAKING_JERK},
-};
-
-const FieldEntry* fieldForKey(const std::string& key) {
-  for (const FieldEntry& e : kFields) {
+// The C member named by a core key ("ocp.weight_jerk[2]" names weight_jerk).
+const CField* fieldForKey(const std::string& key) {
+  for (const CField& e : kCFields) {
     const std::size_t len = std::strlen(e.core_key);
     if (key.compare(0, len, e.core_key) == 0 && (key.size() == len || key[len] == '[')) {
       return &e;
@@ -140,19 +174,25 @@ void writeMessage(const std::string& text, char* message, std::size_t size) {
   message[n] = '\0';
 }
 
-// "step_time (ocp.step_s) is nan, must be finite and > 0 [s]; ..." and the first field's code.
+// "step_time (ocp.step_s): is nan, must be finite and > 0 [s]; ..." for every invalid field.
 cbmpc_status validateInto(const cbmpc_settings& settings, std::string& text) {
-  const auto violations = toCore(settings).validate();
   text.clear();
+  if (settings.struct_size != sizeof(cbmpc_settings)) {
+    text = "settings.struct_size is " + std::to_string(settings.struct_size) + ", this library (" +
+           CBMPC_VERSION_STRING + ") has " + std::to_string(sizeof(cbmpc_settings)) +
+           ": a program built against another cbmpc.h, or settings not filled by "
+           "cbmpc_default_settings()";
+    return CBMPC_ERROR_ABI_MISMATCH;
+  }
+  const auto violations = toCore(settings).validate();
   if (violations.empty()) return CBMPC_OK;
   for (const auto& v : violations) {
-    const FieldEntry* field = fieldForKey(v.key);
+    const CField* field = fieldForKey(v.key);
     if (!text.empty()) text += "; ";
-    if (field) text += std::string(field->c_field) + v.key.substr(std::strlen(field->core_key));
+    if (field) text += std::string(field->c_name) + v.key.substr(std::strlen(field->core_key));
     text += " (" + v.key + "): " + v.message;
   }
-  const FieldEntry* first = fieldForKey(violations.front().key);
-  return first ? first->status : CBMPC_ERROR_INTERNAL;
+  return CBMPC_ERROR_INVALID_SETTING;
 }
 
 // Formats into the handle's reserved last_error: no allocation on the error path of a step.
@@ -238,35 +278,8 @@ const char* cbmpc_status_string(cbmpc_status status) {
     case CBMPC_ERROR_OUT_OF_MEMORY: return "out of memory";
     case CBMPC_ERROR_INTERNAL: return "internal error";
     case CBMPC_ERROR_NO_RESULT: return "no step or solve has run yet";
-    case CBMPC_ERROR_INVALID_ADMITTANCE_MASS: return "invalid admittance_mass";
-    case CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING: return "invalid admittance_damping";
-    case CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH: return "invalid footprint_half_length";
-    case CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH: return "invalid footprint_half_width";
-    case CBMPC_ERROR_INVALID_HORIZON_STEPS: return "invalid horizon_steps";
-    case CBMPC_ERROR_INVALID_STEP_TIME: return "invalid step_time";
-    case CBMPC_ERROR_INVALID_WEIGHT_TRACKING: return "invalid weight_tracking";
-    case CBMPC_ERROR_INVALID_WEIGHT_EFFORT: return "invalid weight_effort";
-    case CBMPC_ERROR_INVALID_WEIGHT_JERK: return "invalid weight_jerk";
-    case CBMPC_ERROR_INVALID_CBF_RATE: return "invalid cbf_rate";
-    case CBMPC_ERROR_INVALID_INPUT_LIMIT: return "invalid input_limit";
-    case CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR: return "invalid slack_weight_linear";
-    case CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC: return "invalid slack_weight_quadratic";
-    case CBMPC_ERROR_INVALID_MAX_OBSTACLES: return "invalid max_obstacles";
-    case CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE:
-      return "invalid inner_constraint_tolerance";
-    case CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE: return "invalid feasibility_tolerance";
-    case CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE: return "invalid relative_cost_tolerance";
-    case CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS: return "invalid max_inner_iterations";
-    case CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS: return "invalid max_outer_iterations";
-    case CBMPC_ERROR_INVALID_MAX_SOLVE_TIME: return "invalid max_solve_time";
-    case CBMPC_ERROR_INVALID_WORKING_SET_MARGIN: return "invalid working_set_margin";
-    case CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO: return "invalid bound_activation_ratio";
-    case CBMPC_ERROR_INVALID_BRAKING_DECELERATION: return "invalid braking_deceleration";
-    case CBMPC_ERROR_INVALID_BRAKING_JERK: return "invalid braking_jerk";
-    case CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF: return "invalid constraint_backoff";
-    case CBMPC_ERROR_INVALID_SAFETY_MARGIN: return "invalid safety_margin";
-    case CBMPC_ERROR_INVALID_ROW_FACE: return "invalid row_face";
-    case CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN: return "invalid corner_face_margin";
+    case CBMPC_ERROR_ABI_MISMATCH: return "settings of another ABI (struct_size)";
+    case CBMPC_ERROR_INVALID_SETTING: return "a setting is outside its range";
   }
   return "unknown status";
 }
@@ -292,38 +305,16 @@ const char* cbmpc_fallback_reason_string(cbmpc_fallback_reason reason) {
   return "unknown reason";
 }
 
-cbmpc_status cbmpc_default_settings(cbmpc_settings* s) {
+cbmpc_status cbmpc_default_settings(cbmpc_settings* s, size_t struct_size) {
   if (s == nullptr) return CBMPC_ERROR_NULL_ARGUMENT;
-  const CbmpcSettings c;  // the core's in-class defaults are the one source of truth
-  copy3(c.admittance.mass, s->admittance_mass);
-  copy3(c.admittance.damping, s->admittance_damping);
-  s->footprint_half_length = c.footprint.half_length;
-  s->footprint_half_width = c.footprint.half_width;
-  s->horizon_steps = c.ocp.horizon_steps;
-  s->step_time = c.ocp.step_s;
-  copy3(c.ocp.weight_tracking, s->weight_tracking);
-  copy3(c.ocp.weight_effort, s->weight_effort);
-  copy3(c.ocp.weight_jerk, s->weight_jerk);
-  s->cbf_rate = c.ocp.cbf_rate;
-  copy3(c.ocp.input_limit, s->input_limit);
-  s->slack_weight_linear = c.ocp.slack_weight_linear;
-  s->slack_weight_quadratic = c.ocp.slack_weight_quadratic;
-  s->max_obstacles = c.ocp.max_obstacles;
-  s->safety_margin = c.ocp.safety_margin;
-  s->row_face = static_cast<int>(c.ocp.row_face);
-  s->corner_face_margin = c.ocp.corner_face_margin;
-  s->inner_constraint_tolerance = c.solver.inner_constraint_tolerance;
-  s->constraint_backoff = c.solver.constraint_backoff;
-  s->feasibility_tolerance = c.solver.feasibility_tolerance;
-  s->relative_cost_tolerance = c.solver.relative_cost_tolerance;
-  s->max_inner_iterations = c.solver.max_inner_iterations;
-  s->max_outer_iterations = c.solver.max_outer_iterations;
-  s->max_solve_time = c.solver.max_solve_time_s;
-  s->working_set_margin = c.solver.working_set_margin;
-  s->bound_activation_ratio = c.solver.bound_activation_ratio;
-  copy3(c.braking.deceleration, s->braking_deceleration);
-  copy3(c.braking.jerk, s->braking_jerk);
-  return CBMPC_OK;
+  if (struct_size != sizeof(cbmpc_settings)) return CBMPC_ERROR_ABI_MISMATCH;
+  try {
+    s->struct_size = struct_size;
+    fromCore(CbmpcSettings{}, *s);  // the core's in-class defaults are the one source of truth
+    return CBMPC_OK;
+  } catch (...) {
+    return CBMPC_ERROR_INTERNAL;
+  }
 }
 
 cbmpc_status cbmpc_validate_settings(const cbmpc_settings* settings, char* message,
@@ -478,7 +469,6 @@ cbmpc_status cbmpc_get_step_info(const cbmpc_controller* c, cbmpc_step_info* inf
     info->intrusions = r.intrusions;
     info->max_violation = r.max_violation;
     info->cost = r.cost;
-    info->max_multiplier_sum = 0.0;
     info->iterations = r.iterations;
     info->inner_solves = r.inner_solves;
     info->working_rows = r.working_rows;

@@ -164,6 +164,9 @@ std::vector<Field> makeTable() {
 
 // Shortest text that reads back as the same double ("0.1", "1e-08", "20").
 std::string numberText(double v) {
+  if (std::floor(v) == v && std::fabs(v) < 1e15) {  // an integral value as an integer: "100000"
+    return std::to_string(static_cast<long long>(v));
+  }
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
   return std::string(buffer, result.ptr);

@@ -24,6 +24,7 @@ static cbmpc_status control_period(cbmpc_controller* walker, const double wrench
                                    size_t n_points, cbmpc_step_info* info);
 static int check_version(void);
 static int check_default_settings(const cbmpc_settings* s);
+static int check_abi(void);
 static int check_free_push(cbmpc_controller* walker);
 static int check_wall(cbmpc_controller* walker, const cbmpc_settings* s);
 static int check_getters(cbmpc_controller* walker, const cbmpc_settings* s);
@@ -38,8 +39,9 @@ int main(void) {
   if (check_version() != 0) return 1;
 
   /* Start from the paper's Table II values and change only what the application needs. */
-  if (cbmpc_default_settings(&settings) != CBMPC_OK) return 1;
+  if (cbmpc_default_settings(&settings, sizeof settings) != CBMPC_OK) return 1;
   if (check_default_settings(&settings) != 0) return 1;
+  if (check_abi() != 0) return 1;
   /* A test checks behaviour, not timing: a loaded CI machine must not hit the 50 ms budget. */
   settings.max_solve_time = 0.5;
 
@@ -121,6 +123,8 @@ static int check_scalar(const char* name, double got, double expected) {
 /* Paper Table II, plus the header's documented values for what the paper does not give. */
 static int check_default_settings(const cbmpc_settings* s) {
   char message[256] = "";
+  CHECK(s->struct_size == sizeof *s, "struct_size = %lu, expected sizeof(cbmpc_settings) = %lu",
+        (unsigned long)s->struct_size, (unsigned long)sizeof *s);
   return check_vec3("admittance_mass", s->admittance_mass, 20.0, 20.0, 20.0) ||
          check_vec3("admittance_damping", s->admittance_damping, 20.0, 20.0, 20.0) ||
          check_scalar("footprint_half_length", s->footprint_half_length, 0.45) ||
@@ -136,8 +140,12 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_scalar("slack_weight_quadratic", s->slack_weight_quadratic, 1e4) ||
          check_scalar("max_obstacles", s->max_obstacles, 20) ||
          check_scalar("safety_margin", s->safety_margin, 0.01) ||
-         check_scalar("row_face", s->row_face, 1) ||
+         check_scalar("row_face", s->row_face, CBMPC_ROW_FACE_LARGEST_ROW) ||
          check_scalar("corner_face_margin", s->corner_face_margin, 0.02) ||
+         check_scalar("near_end_beam_angle", s->near_end_beam_angle, 0.2618) ||
+         check_scalar("effort_term", s->effort_term, CBMPC_PENALTY_REFERENCE_DEVIATION) ||
+         check_scalar("jerk_term", s->jerk_term, CBMPC_PENALTY_REFERENCE_DEVIATION) ||
+         check_scalar("yaw_band", s->yaw_band, 2e-4) ||
          check_scalar("inner_constraint_tolerance", s->inner_constraint_tolerance, 1e-8) ||
          check_scalar("constraint_backoff", s->constraint_backoff, 1e-7) ||
          check_scalar("feasibility_tolerance", s->feasibility_tolerance, 1e-6) ||
@@ -151,6 +159,48 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_vec3("braking_jerk", s->braking_jerk, 4.0, 4.0, 8.0) ||
          check_scalar("cbmpc_validate_settings(defaults)",
                        cbmpc_validate_settings(s, message, sizeof message), CBMPC_OK);
+}
+
+/* The ABI guard: a struct_size this library does not know is refused before anything is read
+ * or written (cbmpc.h, ABI policy). */
+static int check_abi(void) {
+  cbmpc_settings s, sentinel;
+  cbmpc_controller* walker = (cbmpc_controller*)&s; /* must be overwritten with NULL */
+  char message[256] = "";
+  cbmpc_status status;
+  memset(&s, 0xA5, sizeof s);
+  memset(&sentinel, 0xA5, sizeof sentinel);
+  status = cbmpc_default_settings(&s, sizeof s - 1);
+  CHECK(status == CBMPC_ERROR_ABI_MISMATCH, "cbmpc_default_settings(sizeof - 1) = %d, expected %d",
+        (int)status, (int)CBMPC_ERROR_ABI_MISMATCH);
+  CHECK(memcmp(&s, &sentinel, sizeof s) == 0, "cbmpc_default_settings(sizeof - 1) wrote");
+  status = cbmpc_default_settings(&s, sizeof s + sizeof(double));
+  CHECK(status == CBMPC_ERROR_ABI_MISMATCH, "cbmpc_default_settings(sizeof + 8) = %d",
+        (int)status);
+  CHECK(memcmp(&s, &sentinel, sizeof s) == 0, "cbmpc_default_settings(sizeof + 8) wrote");
+  CHECK(cbmpc_default_settings(NULL, sizeof s) == CBMPC_ERROR_NULL_ARGUMENT,
+        "cbmpc_default_settings(NULL) not refused");
+
+  CHECK(cbmpc_default_settings(&s, sizeof s) == CBMPC_OK, "cbmpc_default_settings failed");
+  s.struct_size = sizeof s - sizeof(double);
+  status = cbmpc_validate_settings(&s, message, sizeof message);
+  CHECK(status == CBMPC_ERROR_ABI_MISMATCH, "validate with a wrong struct_size = %d", (int)status);
+  CHECK(strstr(message, "struct_size") != NULL, "message \"%s\" does not name struct_size",
+        message);
+  message[0] = '\0';
+  status = cbmpc_create(&s, &walker, message, sizeof message);
+  CHECK(status == CBMPC_ERROR_ABI_MISMATCH, "create with a wrong struct_size = %d", (int)status);
+  CHECK(walker == NULL, "a refused create left *out non-NULL");
+  CHECK(strstr(message, "struct_size") != NULL, "create message \"%s\" does not name struct_size",
+        message);
+
+  /* Any invalid value is the one code CBMPC_ERROR_INVALID_SETTING; the message names the field. */
+  CHECK(cbmpc_default_settings(&s, sizeof s) == CBMPC_OK, "cbmpc_default_settings failed");
+  s.cbf_rate = -1.0;
+  status = cbmpc_validate_settings(&s, message, sizeof message);
+  CHECK(status == CBMPC_ERROR_INVALID_SETTING, "validate with cbf_rate -1 = %d", (int)status);
+  CHECK(strstr(message, "cbf_rate") != NULL, "message \"%s\" does not name cbf_rate", message);
+  return 0;
 }
 
 static int check_free_push(cbmpc_controller* walker) {
@@ -272,30 +322,8 @@ static int check_strings(void) {
       CBMPC_ERROR_OUT_OF_MEMORY,
       CBMPC_ERROR_INTERNAL,
       CBMPC_ERROR_NO_RESULT,
-      CBMPC_ERROR_INVALID_ADMITTANCE_MASS,
-      CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING,
-      CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH,
-      CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH,
-      CBMPC_ERROR_INVALID_HORIZON_STEPS,
-      CBMPC_ERROR_INVALID_STEP_TIME,
-      CBMPC_ERROR_INVALID_WEIGHT_TRACKING,
-      CBMPC_ERROR_INVALID_WEIGHT_EFFORT,
-      CBMPC_ERROR_INVALID_WEIGHT_JERK,
-      CBMPC_ERROR_INVALID_CBF_RATE,
-      CBMPC_ERROR_INVALID_INPUT_LIMIT,
-      CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR,
-      CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC,
-      CBMPC_ERROR_INVALID_MAX_OBSTACLES,
-      CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE,
-      CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE,
-      CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE,
-      CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS,
-      CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS,
-      CBMPC_ERROR_INVALID_MAX_SOLVE_TIME,
-      CBMPC_ERROR_INVALID_WORKING_SET_MARGIN,
-      CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO,
-      CBMPC_ERROR_INVALID_BRAKING_DECELERATION,
-      CBMPC_ERROR_INVALID_BRAKING_JERK,
+      CBMPC_ERROR_ABI_MISMATCH,
+      CBMPC_ERROR_INVALID_SETTING,
   };
   static const cbmpc_outcome outcomes[] = {CBMPC_OUTCOME_SOLVED, CBMPC_OUTCOME_SOLVED_WITH_SLACK,
                                            CBMPC_OUTCOME_FALLBACK};

@@ -1,8 +1,10 @@
 // The contracts of the C API (cbmpc.h), one test per promise the header makes: defaults fill
-// every field, each invalid setting has its own code, NULL and short buffers are refused,
-// invalid input brakes, solve_problem leaves the history alone, reset returns to rest, a point
-// inside the footprint is never driven deeper, and nothing allocates after cbmpc_create().
-// Only the public header is used.
+// every field, a struct_size of another header is refused (the ABI guard), an invalid setting
+// is CBMPC_ERROR_INVALID_SETTING with a message naming every invalid field, NULL and short
+// buffers are refused, invalid input brakes, solve_problem leaves the history alone, reset
+// returns to rest, a point inside the footprint is never driven deeper, and nothing allocates
+// after cbmpc_create(). The library is used through its public header only; the core's field
+// table (settings_fields.h) is read to check that the C struct covers every core setting.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,10 +19,16 @@
 #include <iomanip>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include "iwander_cbmpc/cbmpc.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 
 // cbmpc.h promises that every allocation happens in cbmpc_create(). The library's C++ code
 // allocates through the global operator new, which this executable replaces (the dynamic linker
@@ -52,7 +60,7 @@ using Handle = std::unique_ptr<cbmpc_controller, decltype(&cbmpc_destroy)>;
 
 cbmpc_settings defaults() {
   cbmpc_settings s;
-  EXPECT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  EXPECT_EQ(cbmpc_default_settings(&s, sizeof s), CBMPC_OK);
   return s;
 }
 
@@ -112,66 +120,78 @@ std::vector<double> driveForward(cbmpc_controller* c, int steps) {
 
 // ---- the settings fields, as the header declares them -----------------------------------------
 
-enum class Kind { kPositive, kNonNegative, kRatio, kInt };
+// The range a field is documented with, written here by hand; CapiSettingsFields checks it
+// against the core's field table, and the invalid values below come from both.
+enum class Kind {
+  kPositive,     // (0, inf)
+  kNonNegative,  // [0, inf)
+  kRatio,        // (0, 1]
+  kBounded,      // [0, upper]
+  kFinite,       // (-inf, inf)
+  kInt,          // [lo, hi], an int (the C enums too: they are int-sized)
+};
 
 struct Field {
   const char* name;      // the C field name, which the error message must mention
+  const char* core_key;  // the core setting it is (settings_fields.h), also in the message
   std::size_t offset;
+  std::size_t bytes;     // sizeof the member
   bool is_int;
   int count;             // 1 or 3 elements
   Kind kind;
-  cbmpc_status code;
+  double upper = 0.0;    // kBounded: the upper bound
   int lo = 0, hi = 0;    // documented range of an int field
 };
 
-#define CBMPC_DOUBLE_FIELD(field, n, kind, code) \
-  Field{#field, offsetof(cbmpc_settings, field), false, n, Kind::kind, code}
-#define CBMPC_INT_FIELD(field, lo, hi, code) \
-  Field{#field, offsetof(cbmpc_settings, field), true, 1, Kind::kInt, code, lo, hi}
+#define CBMPC_DOUBLE_FIELD(field, key, n, kind)                                                \
+  Field{#field, key, offsetof(cbmpc_settings, field), sizeof(cbmpc_settings::field), false, n, \
+        Kind::kind}
+#define CBMPC_BOUNDED_FIELD(field, key, upper)                                                 \
+  Field{#field, key, offsetof(cbmpc_settings, field), sizeof(cbmpc_settings::field), false, 1, \
+        Kind::kBounded, upper}
+#define CBMPC_INT_FIELD(field, key, lo, hi)                                                   \
+  Field{#field, key, offsetof(cbmpc_settings, field), sizeof(cbmpc_settings::field), true, 1, \
+        Kind::kInt, 0.0, lo, hi}
 
-// Header order; the layout test below proves no field is missing.
+const double kQuarterTurn = std::atan(1.0);  // pi/4
+
+// Header order after struct_size; the layout test below proves no field is missing.
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = {
-      CBMPC_DOUBLE_FIELD(admittance_mass, 3, kPositive, CBMPC_ERROR_INVALID_ADMITTANCE_MASS),
-      CBMPC_DOUBLE_FIELD(admittance_damping, 3, kPositive, CBMPC_ERROR_INVALID_ADMITTANCE_DAMPING),
-      CBMPC_DOUBLE_FIELD(footprint_half_length, 1, kPositive,
-                         CBMPC_ERROR_INVALID_FOOTPRINT_HALF_LENGTH),
-      CBMPC_DOUBLE_FIELD(footprint_half_width, 1, kPositive,
-                         CBMPC_ERROR_INVALID_FOOTPRINT_HALF_WIDTH),
-      CBMPC_INT_FIELD(horizon_steps, 2, 200, CBMPC_ERROR_INVALID_HORIZON_STEPS),
-      CBMPC_DOUBLE_FIELD(step_time, 1, kPositive, CBMPC_ERROR_INVALID_STEP_TIME),
-      CBMPC_DOUBLE_FIELD(weight_tracking, 3, kPositive, CBMPC_ERROR_INVALID_WEIGHT_TRACKING),
-      CBMPC_DOUBLE_FIELD(weight_effort, 3, kPositive, CBMPC_ERROR_INVALID_WEIGHT_EFFORT),
-      CBMPC_DOUBLE_FIELD(weight_jerk, 3, kNonNegative, CBMPC_ERROR_INVALID_WEIGHT_JERK),
-      CBMPC_DOUBLE_FIELD(cbf_rate, 1, kPositive, CBMPC_ERROR_INVALID_CBF_RATE),
-      CBMPC_DOUBLE_FIELD(input_limit, 3, kPositive, CBMPC_ERROR_INVALID_INPUT_LIMIT),
-      CBMPC_DOUBLE_FIELD(slack_weight_linear, 1, kNonNegative,
-                         CBMPC_ERROR_INVALID_SLACK_WEIGHT_LINEAR),
-      CBMPC_DOUBLE_FIELD(slack_weight_quadratic, 1, kPositive,
-                         CBMPC_ERROR_INVALID_SLACK_WEIGHT_QUADRATIC),
-      CBMPC_INT_FIELD(max_obstacles, 0, 1000, CBMPC_ERROR_INVALID_MAX_OBSTACLES),
-      CBMPC_DOUBLE_FIELD(safety_margin, 1, kNonNegative, CBMPC_ERROR_INVALID_SAFETY_MARGIN),
-      CBMPC_INT_FIELD(row_face, 0, 1, CBMPC_ERROR_INVALID_ROW_FACE),
-      CBMPC_DOUBLE_FIELD(corner_face_margin, 1, kNonNegative,
-                         CBMPC_ERROR_INVALID_CORNER_FACE_MARGIN),
-      CBMPC_DOUBLE_FIELD(inner_constraint_tolerance, 1, kPositive,
-                         CBMPC_ERROR_INVALID_INNER_CONSTRAINT_TOLERANCE),
-      CBMPC_DOUBLE_FIELD(constraint_backoff, 1, kNonNegative,
-                         CBMPC_ERROR_INVALID_CONSTRAINT_BACKOFF),
-      CBMPC_DOUBLE_FIELD(feasibility_tolerance, 1, kPositive,
-                         CBMPC_ERROR_INVALID_FEASIBILITY_TOLERANCE),
-      CBMPC_DOUBLE_FIELD(relative_cost_tolerance, 1, kPositive,
-                         CBMPC_ERROR_INVALID_RELATIVE_COST_TOLERANCE),
-      CBMPC_INT_FIELD(max_inner_iterations, 1, 100000, CBMPC_ERROR_INVALID_MAX_INNER_ITERATIONS),
-      CBMPC_INT_FIELD(max_outer_iterations, 1, 1000, CBMPC_ERROR_INVALID_MAX_OUTER_ITERATIONS),
-      CBMPC_DOUBLE_FIELD(max_solve_time, 1, kPositive, CBMPC_ERROR_INVALID_MAX_SOLVE_TIME),
-      CBMPC_DOUBLE_FIELD(working_set_margin, 1, kNonNegative,
-                         CBMPC_ERROR_INVALID_WORKING_SET_MARGIN),
-      CBMPC_DOUBLE_FIELD(bound_activation_ratio, 1, kRatio,
-                         CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO),
-      CBMPC_DOUBLE_FIELD(braking_deceleration, 3, kPositive,
-                         CBMPC_ERROR_INVALID_BRAKING_DECELERATION),
-      CBMPC_DOUBLE_FIELD(braking_jerk, 3, kPositive, CBMPC_ERROR_INVALID_BRAKING_JERK),
+      CBMPC_DOUBLE_FIELD(admittance_mass, "admittance.mass", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(admittance_damping, "admittance.damping", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(footprint_half_length, "footprint.half_length", 1, kPositive),
+      CBMPC_DOUBLE_FIELD(footprint_half_width, "footprint.half_width", 1, kPositive),
+      CBMPC_INT_FIELD(horizon_steps, "ocp.horizon_steps", 2, 200),
+      CBMPC_DOUBLE_FIELD(step_time, "ocp.step_s", 1, kPositive),
+      CBMPC_DOUBLE_FIELD(weight_tracking, "ocp.weight_tracking", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(weight_effort, "ocp.weight_effort", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(weight_jerk, "ocp.weight_jerk", 3, kNonNegative),
+      CBMPC_DOUBLE_FIELD(cbf_rate, "ocp.cbf_rate", 1, kPositive),
+      CBMPC_DOUBLE_FIELD(input_limit, "ocp.input_limit", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(slack_weight_linear, "ocp.slack_weight_linear", 1, kNonNegative),
+      CBMPC_DOUBLE_FIELD(slack_weight_quadratic, "ocp.slack_weight_quadratic", 1, kPositive),
+      CBMPC_INT_FIELD(max_obstacles, "ocp.max_obstacles", 0, 1000),
+      CBMPC_DOUBLE_FIELD(safety_margin, "ocp.safety_margin", 1, kNonNegative),
+      CBMPC_INT_FIELD(row_face, "ocp.row_face", 0, 1),
+      CBMPC_DOUBLE_FIELD(corner_face_margin, "ocp.corner_face_margin", 1, kNonNegative),
+      CBMPC_BOUNDED_FIELD(near_end_beam_angle, "ocp.near_end_beam_angle", kQuarterTurn),
+      CBMPC_INT_FIELD(effort_term, "ocp.effort_term", 0, 1),
+      CBMPC_INT_FIELD(jerk_term, "ocp.jerk_term", 0, 1),
+      CBMPC_DOUBLE_FIELD(yaw_band, "ocp.yaw_band", 1, kFinite),
+      CBMPC_DOUBLE_FIELD(inner_constraint_tolerance, "solver.inner_constraint_tolerance", 1,
+                         kPositive),
+      CBMPC_BOUNDED_FIELD(constraint_backoff, "solver.constraint_backoff", 0.1),
+      CBMPC_DOUBLE_FIELD(feasibility_tolerance, "solver.feasibility_tolerance", 1, kPositive),
+      CBMPC_DOUBLE_FIELD(relative_cost_tolerance, "solver.relative_cost_tolerance", 1,
+                         kPositive),
+      CBMPC_INT_FIELD(max_inner_iterations, "solver.max_inner_iterations", 1, 100000),
+      CBMPC_INT_FIELD(max_outer_iterations, "solver.max_outer_iterations", 1, 1000),
+      CBMPC_DOUBLE_FIELD(max_solve_time, "solver.max_solve_time_s", 1, kPositive),
+      CBMPC_DOUBLE_FIELD(working_set_margin, "solver.working_set_margin", 1, kNonNegative),
+      CBMPC_DOUBLE_FIELD(bound_activation_ratio, "solver.bound_activation_ratio", 1, kRatio),
+      CBMPC_DOUBLE_FIELD(braking_deceleration, "braking.deceleration", 3, kPositive),
+      CBMPC_DOUBLE_FIELD(braking_jerk, "braking.jerk", 3, kPositive),
   };
   return table;
 }
@@ -181,25 +201,48 @@ std::size_t elementSize(const Field& f) { return f.is_int ? sizeof(int) : sizeof
 double* doubleAt(cbmpc_settings& s, const Field& f, int i) {
   return reinterpret_cast<double*>(reinterpret_cast<unsigned char*>(&s) + f.offset) + i;
 }
-int* intAt(cbmpc_settings& s, const Field& f) {
-  return reinterpret_cast<int*>(reinterpret_cast<unsigned char*>(&s) + f.offset);
+double getDouble(const cbmpc_settings& s, const Field& f, int i) {
+  double v;
+  std::memcpy(&v, reinterpret_cast<const unsigned char*>(&s) + f.offset + i * sizeof v, sizeof v);
+  return v;
+}
+// Int fields (the enums among them) through their bytes: an enum member holding an invalid
+// value is never loaded as the enum type (UBSan's -fsanitize=enum would rightly object).
+void setInt(cbmpc_settings& s, const Field& f, int v) {
+  std::memcpy(reinterpret_cast<unsigned char*>(&s) + f.offset, &v, sizeof v);
+}
+int getInt(const cbmpc_settings& s, const Field& f) {
+  int v;
+  std::memcpy(&v, reinterpret_cast<const unsigned char*>(&s) + f.offset, sizeof v);
+  return v;
 }
 
-std::vector<double> invalidDoubles(Kind kind) {
-  switch (kind) {
+// The core's row of a C field, or nullptr (CapiSettingsFields fails then).
+const iwander_cbmpc::FieldSpec* coreSpec(const Field& f) {
+  const auto* row = iwander_cbmpc::findCbmpcSettingsField(f.core_key);
+  return row ? &row->spec : nullptr;
+}
+
+std::vector<double> invalidDoubles(const Field& f) {
+  switch (f.kind) {
     case Kind::kPositive: return {kNaN, kInf, -kInf, 0.0, -0.0, -1.0};
     case Kind::kNonNegative: return {kNaN, kInf, -kInf, -1e-12, -1.0};
     case Kind::kRatio: return {kNaN, kInf, -kInf, 0.0, -0.5, 1.0 + 1e-12, 2.0};
+    case Kind::kBounded: return {kNaN, kInf, -kInf, -1e-12, -1.0, f.upper * (1 + 1e-12),
+                                 2.0 * f.upper};
+    case Kind::kFinite: return {kNaN, kInf, -kInf};
     case Kind::kInt: break;
   }
   return {};
 }
 
-std::vector<double> validBoundaryDoubles(Kind kind) {
-  switch (kind) {
+std::vector<double> validBoundaryDoubles(const Field& f) {
+  switch (f.kind) {
     case Kind::kPositive: return {1e-3};
     case Kind::kNonNegative: return {0.0};
     case Kind::kRatio: return {1.0, 1e-3};
+    case Kind::kBounded: return {0.0, f.upper};
+    case Kind::kFinite: return {-1e300, -1.0, 0.0, 1e300};
     case Kind::kInt: break;
   }
   return {};
@@ -220,28 +263,92 @@ std::vector<int> validBoundaryInts(const Field& f) {
   return v;
 }
 
+// From the core's range: every value just outside it (and an open bound itself), and the
+// closest values inside it (a closed bound itself, the largest finite one for an infinite one).
+std::vector<double> coreInvalidDoubles(const iwander_cbmpc::FieldSpec& spec) {
+  std::vector<double> v = {kNaN, kInf, -kInf};
+  if (std::isfinite(spec.lower)) {
+    if (spec.lower_open) v.push_back(spec.lower);
+    v.push_back(std::nextafter(spec.lower, -kInf));
+  }
+  if (std::isfinite(spec.upper)) {
+    if (spec.upper_open) v.push_back(spec.upper);
+    v.push_back(std::nextafter(spec.upper, kInf));
+  }
+  return v;
+}
+
+std::vector<double> coreValidDoubles(const iwander_cbmpc::FieldSpec& spec) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  return {std::isfinite(spec.lower)
+              ? (spec.lower_open ? std::nextafter(spec.lower, kInf) : spec.lower)
+              : -kMax,
+          std::isfinite(spec.upper)
+              ? (spec.upper_open ? std::nextafter(spec.upper, -kInf) : spec.upper)
+              : kMax};
+}
+
+std::vector<int> coreInvalidInts(const iwander_cbmpc::FieldSpec& spec) {
+  std::vector<int> v;
+  const double int_min = std::numeric_limits<int>::min(), int_max = std::numeric_limits<int>::max();
+  if (spec.lower > int_min) {
+    v.push_back(static_cast<int>(spec.lower) - 1);
+    v.push_back(std::numeric_limits<int>::min());
+  }
+  if (spec.upper < int_max) {
+    v.push_back(static_cast<int>(spec.upper) + 1);
+    v.push_back(std::numeric_limits<int>::max());
+  }
+  return v;
+}
+
+// "step_time (ocp.step_s)", "weight_jerk[2] (ocp.weight_jerk[2])": how the message names
+// component i of a field (cbmpc.h: "<c_field>[i] (<core.key>[i]): is <v>, must be ...").
+std::string messageName(const Field& f, int i) {
+  const std::string index = f.count > 1 ? "[" + std::to_string(i) + "]" : "";
+  return std::string(f.name) + index + " (" + f.core_key + index + "): is ";
+}
+
 // One invalid settings struct and what it must be reported as.
 struct Case {
   std::string what;
   cbmpc_settings settings;
   const Field* field;
+  int component;
 };
+
+std::string valueText(double v) {
+  std::ostringstream text;
+  text << std::setprecision(17) << v;
+  return text.str();
+}
 
 std::vector<Case> invalidCases() {
   std::vector<Case> cases;
   for (const Field& f : fields()) {
+    const iwander_cbmpc::FieldSpec* spec = coreSpec(f);
     if (f.is_int) {
-      for (int v : invalidInts(f)) {
-        Case c{std::string(f.name) + " = " + std::to_string(v), defaults(), &f};
-        *intAt(c.settings, f) = v;
+      std::vector<int> values = invalidInts(f);
+      if (spec) {
+        const std::vector<int> more = coreInvalidInts(*spec);
+        values.insert(values.end(), more.begin(), more.end());
+      }
+      for (int v : values) {
+        Case c{std::string(f.name) + " = " + std::to_string(v), defaults(), &f, 0};
+        setInt(c.settings, f, v);
         cases.push_back(c);
       }
       continue;
     }
+    std::vector<double> values = invalidDoubles(f);
+    if (spec) {
+      const std::vector<double> more = coreInvalidDoubles(*spec);
+      values.insert(values.end(), more.begin(), more.end());
+    }
     for (int i = 0; i < f.count; ++i) {
-      for (double v : invalidDoubles(f.kind)) {
-        Case c{std::string(f.name) + "[" + std::to_string(i) + "] = " + std::to_string(v),
-               defaults(), &f};
+      for (double v : values) {
+        Case c{std::string(f.name) + "[" + std::to_string(i) + "] = " + valueText(v), defaults(),
+               &f, i};
         *doubleAt(c.settings, f, i) = v;
         cases.push_back(c);
       }
@@ -253,18 +360,107 @@ std::vector<Case> invalidCases() {
 // ---- (a) defaults ----------------------------------------------------------------------------
 
 TEST(CapiSettingsLayout, FieldTableCoversTheWholeStruct) {
-  // Each field starts where the previous one ends, plus only the padding its alignment needs,
-  // and the struct ends after the last: a field added to the header must be added here too.
-  std::size_t end = 0;
+  // struct_size comes first; each field starts where the previous one ends, plus only the
+  // padding its alignment needs, and the struct ends after the last: a field added to the
+  // header must be added here too.
+  EXPECT_EQ(offsetof(cbmpc_settings, struct_size), 0u);
+  EXPECT_EQ(sizeof(cbmpc_settings::struct_size), sizeof(std::size_t));
+  std::size_t end = sizeof(std::size_t);
   for (const Field& f : fields()) {
     const std::size_t align = f.is_int ? alignof(int) : alignof(double);
     const std::size_t expected = (end + align - 1) / align * align;
     EXPECT_EQ(f.offset, expected) << f.name << ": a field before it is missing from the table";
+    EXPECT_EQ(f.bytes, f.count * elementSize(f))
+        << f.name << ": " << f.bytes << " bytes, the table says " << f.count << " x "
+        << elementSize(f);
     end = f.offset + f.count * elementSize(f);
   }
   EXPECT_EQ(sizeof(cbmpc_settings), (end + alignof(double) - 1) / alignof(double) * alignof(double))
       << "fields after the last one in the table";
-  EXPECT_EQ(fields().size(), 28u);
+  EXPECT_EQ(fields().size(), 32u);
+  // The C enums are stored as int (cbmpc.h), whatever the compiler picks for an enum.
+  EXPECT_EQ(sizeof(cbmpc_row_face), sizeof(int));
+  EXPECT_EQ(sizeof(cbmpc_input_penalty), sizeof(int));
+}
+
+TEST(CapiSettingsFields, CoreKeysAreExactlyTheCoreFieldTable) {
+  // Every core setting is reachable from C, each by one field, and no C field names a setting
+  // the core does not have.
+  std::set<std::string> ours, core;
+  for (const Field& f : fields()) {
+    EXPECT_TRUE(ours.insert(f.core_key).second) << f.core_key << " twice in the C table";
+  }
+  for (const auto& row : iwander_cbmpc::cbmpcSettingsFields()) {
+    EXPECT_TRUE(core.insert(row.spec.key).second) << row.spec.key << " twice in the core table";
+  }
+  EXPECT_EQ(ours, core);
+  for (const std::string& key : core) {
+    EXPECT_EQ(ours.count(key), 1u) << "core setting " << key << " has no C field";
+  }
+  for (const std::string& key : ours) {
+    EXPECT_EQ(core.count(key), 1u) << "C field of " << key << ", which the core does not have";
+  }
+}
+
+TEST(CapiSettingsFields, EachFieldHasItsCoreRowsTypeCountAndRange) {
+  for (const Field& f : fields()) {
+    SCOPED_TRACE(f.name);
+    const iwander_cbmpc::FieldSpec* spec = coreSpec(f);
+    ASSERT_NE(spec, nullptr) << "no core setting " << f.core_key;
+    // kReal -> double x size; kInteger and kChoice -> one int.
+    EXPECT_EQ(f.is_int, spec->type != iwander_cbmpc::FieldType::kReal);
+    EXPECT_EQ(f.count, f.is_int ? 1 : spec->size);
+    if (f.is_int) {
+      EXPECT_EQ(spec->size, 1);
+    }
+    // The range written here by hand is the core's.
+    double lower = 0.0, upper = kInf;
+    bool lower_open = false, upper_open = true;
+    switch (f.kind) {
+      case Kind::kPositive: lower_open = true; break;
+      case Kind::kNonNegative: break;
+      case Kind::kRatio: lower_open = true; upper = 1.0; upper_open = false; break;
+      case Kind::kBounded: upper = f.upper; upper_open = false; break;
+      case Kind::kFinite: lower = -kInf; lower_open = true; break;
+      case Kind::kInt:
+        lower = f.lo;
+        upper = f.hi;
+        upper_open = false;
+        break;
+    }
+    EXPECT_EQ(spec->lower, lower);
+    EXPECT_EQ(spec->lower_open, lower_open);
+    EXPECT_EQ(spec->upper, upper);
+    EXPECT_EQ(spec->upper_open, upper_open);
+    if (spec->type == iwander_cbmpc::FieldType::kChoice) {
+      EXPECT_EQ(spec->choices.size(), static_cast<std::size_t>(f.hi - f.lo + 1));
+    }
+  }
+  // The C enums' values are the core choices' indices.
+  const auto* row_face = iwander_cbmpc::findCbmpcSettingsField("ocp.row_face");
+  const auto* effort = iwander_cbmpc::findCbmpcSettingsField("ocp.effort_term");
+  ASSERT_NE(row_face, nullptr);
+  ASSERT_NE(effort, nullptr);
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(row_face->spec, "largest_value"),
+            CBMPC_ROW_FACE_LARGEST_VALUE);
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(row_face->spec, "largest_row"), CBMPC_ROW_FACE_LARGEST_ROW);
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(effort->spec, "absolute"), CBMPC_PENALTY_ABSOLUTE);
+  EXPECT_EQ(iwander_cbmpc::choiceIndex(effort->spec, "reference_deviation"),
+            CBMPC_PENALTY_REFERENCE_DEVIATION);
+}
+
+TEST(CapiSettingsFields, DefaultsAreTheCoresDefaults) {
+  // cbmpc_default_settings() writes the core's in-class defaults into the field of each key.
+  const cbmpc_settings s = defaults();
+  const iwander_cbmpc::CbmpcSettings core;
+  for (const Field& f : fields()) {
+    const auto* row = iwander_cbmpc::findCbmpcSettingsField(f.core_key);
+    ASSERT_NE(row, nullptr) << f.core_key;
+    for (int i = 0; i < f.count; ++i) {
+      const double ours = f.is_int ? getInt(s, f) : getDouble(s, f, i);
+      EXPECT_EQ(ours, row->get(core, i)) << f.name << "[" << i << "] (" << f.core_key << ")";
+    }
+  }
 }
 
 TEST(CapiDefaults, OverwriteEveryFieldOfASentinelFilledStruct) {
@@ -272,7 +468,8 @@ TEST(CapiDefaults, OverwriteEveryFieldOfASentinelFilledStruct) {
   std::memset(&s, 0xA5, sizeof s);
   unsigned char sentinel[sizeof(double)];
   std::memset(sentinel, 0xA5, sizeof sentinel);
-  ASSERT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  ASSERT_EQ(cbmpc_default_settings(&s, sizeof s), CBMPC_OK);
+  EXPECT_EQ(s.struct_size, sizeof s);
   for (const Field& f : fields()) {
     for (int i = 0; i < f.count; ++i) {
       const unsigned char* bytes =
@@ -292,14 +489,14 @@ TEST(CapiDefaults, OverwriteEveryFieldOfANaNFilledStruct) {
   constexpr int kIntSentinel = -123456789;
   for (const Field& f : fields()) {
     for (int i = 0; i < f.count; ++i) {
-      if (f.is_int) *intAt(s, f) = kIntSentinel;
+      if (f.is_int) setInt(s, f, kIntSentinel);
       else *doubleAt(s, f, i) = kNaN;
     }
   }
-  ASSERT_EQ(cbmpc_default_settings(&s), CBMPC_OK);
+  ASSERT_EQ(cbmpc_default_settings(&s, sizeof s), CBMPC_OK);
   for (const Field& f : fields()) {
     for (int i = 0; i < f.count; ++i) {
-      if (f.is_int) EXPECT_NE(*intAt(s, f), kIntSentinel) << f.name;
+      if (f.is_int) EXPECT_NE(getInt(s, f), kIntSentinel) << f.name;
       else EXPECT_TRUE(std::isfinite(*doubleAt(s, f, i))) << f.name << "[" << i << "]";
     }
   }
@@ -307,60 +504,257 @@ TEST(CapiDefaults, OverwriteEveryFieldOfANaNFilledStruct) {
 }
 
 TEST(CapiDefaults, NullIsRefused) {
-  EXPECT_EQ(cbmpc_default_settings(nullptr), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_default_settings(nullptr, sizeof(cbmpc_settings)), CBMPC_ERROR_NULL_ARGUMENT);
+  EXPECT_EQ(cbmpc_default_settings(nullptr, 0), CBMPC_ERROR_NULL_ARGUMENT);
 }
 
-// ---- (b) each invalid setting has its own code ------------------------------------------------
+// ---- (a') the ABI guard: struct_size -----------------------------------------------------------
 
-TEST(CapiInvalidSettings, CodesAreDistinctFromEachOtherAndFromTheCallErrors) {
-  std::set<int> codes = {CBMPC_OK,
-                         CBMPC_ERROR_NULL_ARGUMENT,
-                         CBMPC_ERROR_INVALID_INPUT,
-                         CBMPC_ERROR_TOO_MANY_POINTS,
-                         CBMPC_ERROR_BUFFER_TOO_SMALL,
-                         CBMPC_ERROR_OUT_OF_MEMORY,
-                         CBMPC_ERROR_INTERNAL,
-                         CBMPC_ERROR_NO_RESULT};
-  ASSERT_EQ(codes.size(), 8u);
-  for (const Field& f : fields()) {
-    EXPECT_TRUE(codes.insert(f.code).second) << f.name << " shares code " << f.code;
-    // Distinct strings too, so a log line names the field without the number.
-    EXPECT_NE(std::string(cbmpc_status_string(f.code)).find(f.name), std::string::npos)
-        << cbmpc_status_string(f.code);
+// cbmpc_settings of cbmpc.h 0.2.0 (commit ac700b2, the last with CBMPC_VERSION 0.2), as a
+// program built against that header lays it out: no struct_size, admittance_mass first.
+typedef struct cbmpc_settings_v0_2 {
+  double admittance_mass[3];
+  double admittance_damping[3];
+  double footprint_half_length;
+  double footprint_half_width;
+  int horizon_steps;
+  double step_time;
+  double weight_tracking[3];
+  double weight_effort[3];
+  double weight_jerk[3];
+  double cbf_rate;
+  double input_limit[3];
+  double slack_weight_linear;
+  double slack_weight_quadratic;
+  int max_obstacles;
+  double safety_margin;
+  int row_face;
+  double corner_face_margin;
+  double inner_constraint_tolerance;
+  double constraint_backoff;
+  double feasibility_tolerance;
+  double relative_cost_tolerance;
+  int max_inner_iterations;
+  int max_outer_iterations;
+  double max_solve_time;
+  double working_set_margin;
+  double bound_activation_ratio;
+  double braking_deceleration[3];
+  double braking_jerk[3];
+} cbmpc_settings_v0_2;
+static_assert(sizeof(cbmpc_settings_v0_2) < sizeof(cbmpc_settings),
+              "the 0.2 struct is the smaller one (the buffers below rely on it)");
+static_assert(sizeof(void*) != 8 || sizeof(cbmpc_settings_v0_2) == 344,
+              "0.2's sizeof on LP64 (fuzz/make_seeds.py's SETTINGS_V0_2_SIZE)");
+
+// What cbmpc_default_settings() of 0.2 wrote (its header's documented defaults).
+cbmpc_settings_v0_2 defaultsV02() {
+  cbmpc_settings_v0_2 s;
+  std::memset(&s, 0, sizeof s);
+  const double mass[3] = {20.0, 20.0, 20.0}, damping[3] = {20.0, 20.0, 20.0};
+  const double q[3] = {15.0, 15.0, 45.0}, r[3] = {25.0, 25.0, 50.0}, k[3] = {0.1, 0.1, 0.3};
+  const double limit[3] = {1.0, 1.0, 1.5}, decel[3] = {1.0, 1.0, 2.0}, jerk[3] = {4.0, 4.0, 8.0};
+  std::memcpy(s.admittance_mass, mass, sizeof mass);
+  std::memcpy(s.admittance_damping, damping, sizeof damping);
+  s.footprint_half_length = 0.45;
+  s.footprint_half_width = 0.40;
+  s.horizon_steps = 20;
+  s.step_time = 0.1;
+  std::memcpy(s.weight_tracking, q, sizeof q);
+  std::memcpy(s.weight_effort, r, sizeof r);
+  std::memcpy(s.weight_jerk, k, sizeof k);
+  s.cbf_rate = 1.0;
+  std::memcpy(s.input_limit, limit, sizeof limit);
+  s.slack_weight_linear = 1e4;
+  s.slack_weight_quadratic = 1e4;
+  s.max_obstacles = 20;
+  s.safety_margin = 0.01;
+  s.row_face = 1;
+  s.corner_face_margin = 0.02;
+  s.inner_constraint_tolerance = 1e-8;
+  s.constraint_backoff = 1e-7;
+  s.feasibility_tolerance = 1e-6;
+  s.relative_cost_tolerance = 5e-8;
+  s.max_inner_iterations = 200;
+  s.max_outer_iterations = 16;
+  s.max_solve_time = 0.05;
+  s.working_set_margin = 0.05;
+  s.bound_activation_ratio = 0.95;
+  std::memcpy(s.braking_deceleration, decel, sizeof decel);
+  std::memcpy(s.braking_jerk, jerk, sizeof jerk);
+  return s;
+}
+
+// A 0.2 struct at the start of a zeroed buffer of sizeof(cbmpc_settings): the library reads
+// struct_size (the bytes of admittance_mass[0] = 20.0) and nothing else, but the buffer keeps
+// even a library that read further inside memory this test owns (ASan stays quiet).
+struct V02Buffer {
+  alignas(cbmpc_settings) unsigned char bytes[sizeof(cbmpc_settings)];
+  V02Buffer() {
+    std::memset(bytes, 0, sizeof bytes);
+    const cbmpc_settings_v0_2 old = defaultsV02();
+    std::memcpy(bytes, &old, sizeof old);
+  }
+  const cbmpc_settings* settings() const { return reinterpret_cast<const cbmpc_settings*>(bytes); }
+};
+
+// Sizes a caller of another header might pass.
+std::vector<std::size_t> foreignSizes() {
+  return {sizeof(cbmpc_settings) - 8, sizeof(cbmpc_settings) + 8, 0, 1,
+          sizeof(cbmpc_settings_v0_2), sizeof(cbmpc_settings) - 1,
+          std::numeric_limits<std::size_t>::max()};
+}
+
+TEST(CapiAbi, DefaultSettingsRefusesAnotherStructSizeAndWritesNothing) {
+  for (std::size_t size : foreignSizes()) {
+    SCOPED_TRACE("struct_size " + std::to_string(size));
+    // Room for the larger sizes too: a library that wrote `size` bytes would show in the tail.
+    alignas(cbmpc_settings) unsigned char buffer[sizeof(cbmpc_settings) + 64];
+    std::memset(buffer, 0xA5, sizeof buffer);
+    unsigned char expected[sizeof buffer];
+    std::memset(expected, 0xA5, sizeof expected);
+    EXPECT_EQ(cbmpc_default_settings(reinterpret_cast<cbmpc_settings*>(buffer), size),
+              CBMPC_ERROR_ABI_MISMATCH);
+    EXPECT_EQ(std::memcmp(buffer, expected, sizeof buffer), 0) << "a refused call wrote";
   }
 }
 
-TEST(CapiInvalidSettings, ValidateAndCreateReturnTheFieldsOwnCode) {
+TEST(CapiAbi, AVersion02StructIsRefusedByValidateAndCreate) {
+  const V02Buffer old;
+  const V02Buffer untouched;
+  char message[512] = "";
+  EXPECT_EQ(cbmpc_validate_settings(old.settings(), nullptr, 0), CBMPC_ERROR_ABI_MISMATCH);
+  EXPECT_EQ(cbmpc_validate_settings(old.settings(), message, sizeof message),
+            CBMPC_ERROR_ABI_MISMATCH);
+  EXPECT_NE(std::string(message).find("struct_size"), std::string::npos) << message;
+
+  cbmpc_controller* dummy = reinterpret_cast<cbmpc_controller*>(&message);
+  cbmpc_controller* out = dummy;
+  char create_message[512] = "";
+  EXPECT_EQ(cbmpc_create(old.settings(), &out, create_message, sizeof create_message),
+            CBMPC_ERROR_ABI_MISMATCH);
+  EXPECT_EQ(out, nullptr) << "*out must be NULL after a refused create";
+  if (out != nullptr && out != dummy) cbmpc_destroy(out);
+  EXPECT_NE(std::string(create_message).find("struct_size"), std::string::npos)
+      << create_message;
+  EXPECT_STREQ(create_message, message) << "create and validate describe the same problem";
+  EXPECT_EQ(std::memcmp(old.bytes, untouched.bytes, sizeof old.bytes), 0)
+      << "the settings are const";
+}
+
+TEST(CapiAbi, NothingPastAVersion02StructIsRead) {
+  // The 0.2 struct ends at an inaccessible page: reading one byte past its own size (any field
+  // of the new layout) faults. Only struct_size, its first 8 bytes, may be read.
+  const long page_size = sysconf(_SC_PAGESIZE);
+  ASSERT_GT(page_size, 0);
+  const std::size_t page = static_cast<std::size_t>(page_size);
+  ASSERT_GE(page, sizeof(cbmpc_settings_v0_2));
+  void* map = mmap(nullptr, 2 * page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  auto* base = static_cast<unsigned char*>(map);
+  ASSERT_EQ(mprotect(base + page, page, PROT_NONE), 0);
+  unsigned char* at = base + page - sizeof(cbmpc_settings_v0_2);  // 8-aligned: the size is
+  const cbmpc_settings_v0_2 old = defaultsV02();
+  std::memcpy(at, &old, sizeof old);
+  const auto* settings = reinterpret_cast<const cbmpc_settings*>(at);
+  char message[512] = "";
+  EXPECT_EQ(cbmpc_validate_settings(settings, message, sizeof message), CBMPC_ERROR_ABI_MISMATCH);
+  cbmpc_controller* out = nullptr;
+  EXPECT_EQ(cbmpc_create(settings, &out, message, sizeof message), CBMPC_ERROR_ABI_MISMATCH);
+  EXPECT_EQ(out, nullptr);
+  // A 0.2 program's cbmpc_default_settings(&s) passed its own size: refused, nothing written.
+  EXPECT_EQ(cbmpc_default_settings(reinterpret_cast<cbmpc_settings*>(at), sizeof old),
+            CBMPC_ERROR_ABI_MISMATCH);
+  EXPECT_EQ(std::memcmp(at, &old, sizeof old), 0);
+  munmap(map, 2 * page);
+}
+
+TEST(CapiAbi, AWrongStructSizeOnDefaultSettingsIsRefusedByValidateAndCreate) {
+  for (std::size_t size : foreignSizes()) {
+    SCOPED_TRACE("struct_size " + std::to_string(size));
+    cbmpc_settings s = defaults();
+    s.struct_size = size;
+    char message[512] = "";
+    EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_ERROR_ABI_MISMATCH);
+    EXPECT_NE(std::string(message).find("struct_size"), std::string::npos) << message;
+    cbmpc_controller* out = reinterpret_cast<cbmpc_controller*>(&s);
+    char create_message[512] = "";
+    EXPECT_EQ(cbmpc_create(&s, &out, create_message, sizeof create_message),
+              CBMPC_ERROR_ABI_MISMATCH);
+    EXPECT_EQ(out, nullptr);
+    EXPECT_STREQ(create_message, message);
+    // The size is checked first: the fields of a struct of unknown layout are not looked at.
+    s.cbf_rate = kNaN;
+    EXPECT_EQ(cbmpc_validate_settings(&s, nullptr, 0), CBMPC_ERROR_ABI_MISMATCH);
+    s.struct_size = sizeof s;
+    EXPECT_EQ(cbmpc_validate_settings(&s, nullptr, 0), CBMPC_ERROR_INVALID_SETTING);
+  }
+}
+
+// ---- (b) an invalid setting is CBMPC_ERROR_INVALID_SETTING, named in the message ---------------
+
+TEST(CapiStatus, CodesKeepTheirValuesAndNames) {
+  // The values are ABI; each has its own text.
+  const std::pair<cbmpc_status, int> codes[] = {
+      {CBMPC_OK, 0},
+      {CBMPC_ERROR_NULL_ARGUMENT, 1},
+      {CBMPC_ERROR_INVALID_INPUT, 2},
+      {CBMPC_ERROR_TOO_MANY_POINTS, 3},
+      {CBMPC_ERROR_BUFFER_TOO_SMALL, 4},
+      {CBMPC_ERROR_OUT_OF_MEMORY, 5},
+      {CBMPC_ERROR_INTERNAL, 6},
+      {CBMPC_ERROR_NO_RESULT, 7},
+      {CBMPC_ERROR_ABI_MISMATCH, 8},
+      {CBMPC_ERROR_INVALID_SETTING, 9}};
+  // 15: a value of the enum type (0 .. 15 for 0 .. 9) that names no code. A C caller may pass
+  // any int; this C++ test stays within the type's values.
+  const std::string unknown = cbmpc_status_string(static_cast<cbmpc_status>(15));
+  std::set<std::string> texts;
+  for (const auto& [code, value] : codes) {
+    EXPECT_EQ(static_cast<int>(code), value);
+    const std::string text = cbmpc_status_string(code);
+    EXPECT_NE(text, unknown) << value;
+    EXPECT_FALSE(text.empty()) << value;
+    EXPECT_TRUE(texts.insert(text).second) << value << " shares its text: " << text;
+  }
+  EXPECT_EQ(cbmpc_status_string(static_cast<cbmpc_status>(10)), unknown)
+      << "no code after CBMPC_ERROR_INVALID_SETTING";
+}
+
+TEST(CapiInvalidSettings, ValidateAndCreateReturnInvalidSetting) {
   for (const Case& c : invalidCases()) {
     SCOPED_TRACE(c.what);
-    EXPECT_EQ(cbmpc_validate_settings(&c.settings, nullptr, 0), c.field->code);
+    EXPECT_EQ(cbmpc_validate_settings(&c.settings, nullptr, 0), CBMPC_ERROR_INVALID_SETTING);
     char message[512] = "";
-    EXPECT_EQ(cbmpc_validate_settings(&c.settings, message, sizeof message), c.field->code);
+    EXPECT_EQ(cbmpc_validate_settings(&c.settings, message, sizeof message),
+              CBMPC_ERROR_INVALID_SETTING);
     EXPECT_STRNE(message, "");
     // *out is cleared even when it held a pointer: a caller never sees a stale handle.
     cbmpc_controller* dummy = reinterpret_cast<cbmpc_controller*>(&message);
     cbmpc_controller* out = dummy;
     char create_message[512] = "";
     EXPECT_EQ(cbmpc_create(&c.settings, &out, create_message, sizeof create_message),
-              c.field->code);
+              CBMPC_ERROR_INVALID_SETTING);
     EXPECT_EQ(out, nullptr);
     if (out != nullptr && out != dummy) cbmpc_destroy(out);
     EXPECT_STREQ(create_message, message) << "create and validate describe the same problem";
   }
 }
 
-TEST(CapiInvalidSettings, MessageNamesTheCField) {
-  // The caller wrote a C field name; the message must lead back to it. The library names
-  // fields by their dotted settings key ("admittance.mass" for admittance_mass, shared with the
-  // parameter files), so '.' is read as '_' before looking for the C name.
+TEST(CapiInvalidSettings, MessageNamesTheCFieldAndItsCoreKey) {
+  // The caller wrote a C field name; the message leads back to it, and to the core key the
+  // parameter files and the README use: "weight_jerk[2] (ocp.weight_jerk[2]): is -1, ...".
   for (const Case& c : invalidCases()) {
     SCOPED_TRACE(c.what);
     char message[512] = "";
     cbmpc_validate_settings(&c.settings, message, sizeof message);
-    std::string text(message);
-    for (char& ch : text) ch = ch == '.' ? '_' : ch;
+    const std::string text(message);
     EXPECT_NE(text.find(c.field->name), std::string::npos)
         << "message \"" << message << "\" does not mention " << c.field->name;
+    const std::string name = messageName(*c.field, c.component);
+    EXPECT_EQ(text.find(name), 0u) << "message \"" << message << "\" does not start with \""
+                                   << name << "\"";
+    EXPECT_NE(text.find("must be"), std::string::npos) << message;
   }
 }
 
@@ -369,14 +763,14 @@ TEST(CapiInvalidSettings, DocumentedBoundaryValuesAreValid) {
     if (f.is_int) {
       for (int v : validBoundaryInts(f)) {
         cbmpc_settings s = defaults();
-        *intAt(s, f) = v;
+        setInt(s, f, v);
         char message[512] = "";
         EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK)
             << f.name << " = " << v << ": " << message;
       }
       continue;
     }
-    for (double v : validBoundaryDoubles(f.kind)) {
+    for (double v : validBoundaryDoubles(f)) {
       cbmpc_settings s = defaults();
       for (int i = 0; i < f.count; ++i) *doubleAt(s, f, i) = v;
       char message[512] = "";
@@ -386,25 +780,65 @@ TEST(CapiInvalidSettings, DocumentedBoundaryValuesAreValid) {
   }
 }
 
+TEST(CapiInvalidSettings, ValuesAtTheCoreRangesEdgesAreValid) {
+  for (const Field& f : fields()) {
+    const iwander_cbmpc::FieldSpec* spec = coreSpec(f);
+    ASSERT_NE(spec, nullptr) << f.core_key;
+    if (f.is_int) {
+      for (double v : {spec->lower, spec->upper}) {
+        cbmpc_settings s = defaults();
+        setInt(s, f, static_cast<int>(v));
+        char message[512] = "";
+        EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK)
+            << f.name << " = " << v << ": " << message;
+      }
+      continue;
+    }
+    for (double v : coreValidDoubles(*spec)) {
+      for (int i = 0; i < f.count; ++i) {
+        cbmpc_settings s = defaults();
+        *doubleAt(s, f, i) = v;
+        char message[512] = "";
+        EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_OK)
+            << f.name << "[" << i << "] = " << valueText(v) << ": " << message;
+      }
+    }
+  }
+}
+
 TEST(CapiInvalidSettings, MessageIsTruncatedAndTerminatedWithinTheBuffer) {
   cbmpc_settings s = defaults();
   s.cbf_rate = -1.0;
   char message[16];
   std::memset(message, 'x', sizeof message);
-  EXPECT_EQ(cbmpc_validate_settings(&s, message, 8), CBMPC_ERROR_INVALID_CBF_RATE);
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, 8), CBMPC_ERROR_INVALID_SETTING);
   EXPECT_EQ(std::strlen(message), 7u);
   EXPECT_EQ(message[8], 'x') << "wrote past message_size";
   std::memset(message, 'x', sizeof message);
-  EXPECT_EQ(cbmpc_validate_settings(&s, message, 0), CBMPC_ERROR_INVALID_CBF_RATE);
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, 0), CBMPC_ERROR_INVALID_SETTING);
   EXPECT_EQ(message[0], 'x') << "message_size 0 must leave the buffer alone";
 }
 
-TEST(CapiInvalidSettings, FirstInvalidFieldWins) {
-  // With two bad fields the code is the first one's in header order, as documented.
+TEST(CapiInvalidSettings, EveryInvalidFieldIsNamed) {
+  // Two bad fields and all three components of a third: one status, every one named.
   cbmpc_settings s = defaults();
   s.braking_jerk[2] = 0.0;
   s.step_time = kNaN;
-  EXPECT_EQ(cbmpc_validate_settings(&s, nullptr, 0), CBMPC_ERROR_INVALID_STEP_TIME);
+  for (double& k : s.weight_jerk) k = -1.0;
+  int effort = 7;
+  std::memcpy(&s.effort_term, &effort, sizeof effort);
+  char message[2048] = "";
+  EXPECT_EQ(cbmpc_validate_settings(&s, message, sizeof message), CBMPC_ERROR_INVALID_SETTING);
+  const std::string text(message);
+  for (const char* name :
+       {"step_time (ocp.step_s): is nan", "braking_jerk[2] (braking.jerk[2]): is 0",
+        "weight_jerk[0] (ocp.weight_jerk[0]): is -1", "weight_jerk[1] (ocp.weight_jerk[1]): is -1",
+        "weight_jerk[2] (ocp.weight_jerk[2]): is -1", "effort_term (ocp.effort_term): is 7"}) {
+    EXPECT_NE(text.find(name), std::string::npos) << "\"" << text << "\" lacks \"" << name << "\"";
+  }
+  for (const char* valid : {"braking_jerk[0]", "braking_jerk[1]", "jerk_term", "cbf_rate"}) {
+    EXPECT_EQ(text.find(valid), std::string::npos) << "names the valid " << valid << ": " << text;
+  }
 }
 
 // ---- (c) NULL arguments ----------------------------------------------------------------------

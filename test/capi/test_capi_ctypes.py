@@ -5,7 +5,8 @@ Usage: /usr/bin/python3 test_capi_ctypes.py /path/to/libcbmpc.so [unittest optio
 
 Only the standard library: the structs below mirror cbmpc.h field by field, in order, so a
 field added to or moved in the header without updating a binding shows up here first (the
-sentinel tests catch a struct that is too small, the default values one whose fields shifted).
+sentinel tests catch a struct that is too small, the default values one whose fields shifted,
+and cbmpc_default_settings refuses a settings struct of another size).
 """
 import ctypes
 import math
@@ -23,17 +24,21 @@ c_double3 = ctypes.c_double * 3
 CBMPC_OK = 0
 CBMPC_ERROR_NULL_ARGUMENT = 1
 CBMPC_ERROR_INVALID_INPUT = 2
-CBMPC_ERROR_INVALID_HORIZON_STEPS = 24
-CBMPC_ERROR_INVALID_CBF_RATE = 29
-CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO = 41
+CBMPC_ERROR_ABI_MISMATCH = 8
+CBMPC_ERROR_INVALID_SETTING = 9
 CBMPC_OUTCOME_SOLVED = 0
 CBMPC_OUTCOME_FALLBACK = 2
 CBMPC_FALLBACK_NONE = 0
 CBMPC_FALLBACK_INVALID_INPUT = 1
+# cbmpc_row_face and cbmpc_input_penalty (int-sized enums).
+CBMPC_ROW_FACE_LARGEST_ROW = 1
+CBMPC_PENALTY_ABSOLUTE = 0
+CBMPC_PENALTY_REFERENCE_DEVIATION = 1
 
 
 class Settings(ctypes.Structure):
     _fields_ = [
+        ("struct_size", ctypes.c_size_t),
         ("admittance_mass", c_double3),
         ("admittance_damping", c_double3),
         ("footprint_half_length", ctypes.c_double),
@@ -51,6 +56,10 @@ class Settings(ctypes.Structure):
         ("safety_margin", ctypes.c_double),
         ("row_face", ctypes.c_int),
         ("corner_face_margin", ctypes.c_double),
+        ("near_end_beam_angle", ctypes.c_double),
+        ("effort_term", ctypes.c_int),
+        ("jerk_term", ctypes.c_int),
+        ("yaw_band", ctypes.c_double),
         ("inner_constraint_tolerance", ctypes.c_double),
         ("constraint_backoff", ctypes.c_double),
         ("feasibility_tolerance", ctypes.c_double),
@@ -85,7 +94,6 @@ class StepInfo(ctypes.Structure):
         ("intrusions", ctypes.c_int),
         ("max_violation", ctypes.c_double),
         ("cost", ctypes.c_double),
-        ("max_multiplier_sum", ctypes.c_double),
         ("iterations", ctypes.c_int),
         ("inner_solves", ctypes.c_int),
         ("working_rows", ctypes.c_int),
@@ -102,7 +110,7 @@ def load(path):
     signatures = {
         "cbmpc_version": (ctypes.c_char_p, []),
         "cbmpc_status_string": (ctypes.c_char_p, [status]),
-        "cbmpc_default_settings": (status, [ctypes.POINTER(Settings)]),
+        "cbmpc_default_settings": (status, [ctypes.POINTER(Settings), ctypes.c_size_t]),
         "cbmpc_validate_settings": (
             status, [ctypes.POINTER(Settings), ctypes.c_char_p, ctypes.c_size_t]),
         "cbmpc_create": (status, [ctypes.POINTER(Settings), ctypes.POINTER(ptr),
@@ -127,7 +135,7 @@ LIB = load(LIB_PATH)
 
 def defaults():
     s = Settings()
-    assert LIB.cbmpc_default_settings(ctypes.byref(s)) == CBMPC_OK
+    assert LIB.cbmpc_default_settings(ctypes.byref(s), ctypes.sizeof(s)) == CBMPC_OK
     return s
 
 
@@ -187,9 +195,17 @@ class CtypesTest(unittest.TestCase):
         self.assertEqual(s.cbf_rate, 1.0)
         self.assertEqual(list(s.input_limit), [1.0, 1.0, 1.5])
         self.assertEqual((s.slack_weight_linear, s.slack_weight_quadratic), (1e4, 1e4))
+        self.assertEqual(s.struct_size, ctypes.sizeof(Settings))
         self.assertEqual(s.max_obstacles, 20)
-        self.assertEqual((s.inner_constraint_tolerance, s.feasibility_tolerance,
-                          s.relative_cost_tolerance), (1e-8, 1e-6, 5e-8))
+        self.assertEqual((s.safety_margin, s.row_face, s.corner_face_margin),
+                         (0.01, CBMPC_ROW_FACE_LARGEST_ROW, 0.02))
+        self.assertEqual(s.near_end_beam_angle, 0.2618)
+        self.assertEqual((s.effort_term, s.jerk_term),
+                         (CBMPC_PENALTY_REFERENCE_DEVIATION, CBMPC_PENALTY_REFERENCE_DEVIATION))
+        self.assertEqual(s.yaw_band, 2e-4)
+        self.assertEqual((s.inner_constraint_tolerance, s.constraint_backoff,
+                          s.feasibility_tolerance, s.relative_cost_tolerance),
+                         (1e-8, 1e-7, 1e-6, 5e-8))
         self.assertEqual((s.max_inner_iterations, s.max_outer_iterations), (200, 16))
         self.assertEqual((s.max_solve_time, s.working_set_margin, s.bound_activation_ratio),
                          (0.05, 0.05, 0.95))
@@ -199,8 +215,9 @@ class CtypesTest(unittest.TestCase):
 
     def test_library_writes_nothing_past_the_mirrored_structs(self):
         # If the C structs were larger than these mirrors, the library would write into the
-        # sentinel tail.
-        for struct, fill in ((Settings, lambda p: LIB.cbmpc_default_settings(p)),
+        # sentinel tail (or, for the settings, refuse the mirror's size as an ABI mismatch).
+        for struct, fill in ((Settings,
+                              lambda p: LIB.cbmpc_default_settings(p, ctypes.sizeof(Settings))),
                              (StepInfo, lambda p: LIB.cbmpc_get_step_info(self.handle, p))):
             self.step((20.0, 0.0, 0.0))
             size = ctypes.sizeof(struct)
@@ -251,20 +268,44 @@ class CtypesTest(unittest.TestCase):
         self.assertEqual(LIB.cbmpc_get_plan(self.handle, plan, 60), CBMPC_OK)
         self.assertEqual(plan[0], info.command[0])
 
-    def test_invalid_settings_give_the_fields_code(self):
-        cases = (("horizon_steps", 1, CBMPC_ERROR_INVALID_HORIZON_STEPS),
-                 ("cbf_rate", float("nan"), CBMPC_ERROR_INVALID_CBF_RATE),
-                 ("bound_activation_ratio", 1.5, CBMPC_ERROR_INVALID_BOUND_ACTIVATION_RATIO))
-        for field, value, code in cases:
+    def test_invalid_settings_are_invalid_setting_and_named(self):
+        cases = (("horizon_steps", 1, "ocp.horizon_steps"),
+                 ("cbf_rate", float("nan"), "ocp.cbf_rate"),
+                 ("bound_activation_ratio", 1.5, "solver.bound_activation_ratio"),
+                 ("near_end_beam_angle", 1.0, "ocp.near_end_beam_angle"),
+                 ("effort_term", 2, "ocp.effort_term"),
+                 ("yaw_band", float("inf"), "ocp.yaw_band"))
+        for field, value, key in cases:
             with self.subTest(field=field):
                 s = defaults()
                 setattr(s, field, value)
-                self.assertEqual(LIB.cbmpc_validate_settings(ctypes.byref(s), None, 0), code)
+                self.assertEqual(LIB.cbmpc_validate_settings(ctypes.byref(s), None, 0),
+                                 CBMPC_ERROR_INVALID_SETTING)
                 status, handle, message = create(s)
-                self.assertEqual(status, code)
+                self.assertEqual(status, CBMPC_ERROR_INVALID_SETTING)
                 self.assertIsNone(handle.value, "*out must stay NULL on failure")
-                self.assertIn(field, message)
-                self.assertIn(field, LIB.cbmpc_status_string(code).decode())
+                self.assertTrue(message.startswith("%s (%s): is " % (field, key)), message)
+        self.assertNotEqual(LIB.cbmpc_status_string(CBMPC_ERROR_INVALID_SETTING),
+                            LIB.cbmpc_status_string(999))
+
+    def test_another_struct_size_is_an_abi_mismatch(self):
+        # A binding whose struct is not the library's: refused, and nothing is written.
+        for size in (ctypes.sizeof(Settings) - 8, ctypes.sizeof(Settings) + 8, 0):
+            with self.subTest(size=size):
+                buffer = (ctypes.c_ubyte * (ctypes.sizeof(Settings) + 64))(
+                    *([0xA5] * (ctypes.sizeof(Settings) + 64)))
+                pointer = ctypes.cast(buffer, ctypes.POINTER(Settings))
+                self.assertEqual(LIB.cbmpc_default_settings(pointer, size),
+                                 CBMPC_ERROR_ABI_MISMATCH)
+                self.assertEqual(list(buffer), [0xA5] * len(buffer))
+                s = defaults()
+                s.struct_size = size
+                self.assertEqual(LIB.cbmpc_validate_settings(ctypes.byref(s), None, 0),
+                                 CBMPC_ERROR_ABI_MISMATCH)
+                status, handle, message = create(s)
+                self.assertEqual(status, CBMPC_ERROR_ABI_MISMATCH)
+                self.assertIsNone(handle.value, "*out must stay NULL on failure")
+                self.assertIn("struct_size", message)
 
     def test_nan_wrench_is_invalid_input_and_brakes(self):
         velocity = (0.0, 0.0, 0.0)

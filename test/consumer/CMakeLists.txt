@@ -1,7 +1,8 @@
 # A downstream project: finds the installed package and links the C API and the core.
 cmake_minimum_required(VERSION 3.16)
 project(iwander_cbmpc_consumer LANGUAGES C CXX)
-find_package(iwander_cbmpc 0.1 REQUIRED)
+# SameMajorVersion: the C API's ABI is that of its major version (cbmpc.h).
+find_package(iwander_cbmpc 1.0 REQUIRED)
 add_executable(consumer_c main.c)
 target_link_libraries(consumer_c PRIVATE iwander_cbmpc::cbmpc)
 add_executable(consumer_cpp main.cpp)

@@ -1,6 +1,8 @@
-/* Links the installed C API and runs one step: exit 0 on a solved forward step. */
+/* Links the installed C API and runs one step: exit 0 on a solved forward step by a library of
+ * the header's major version. */
 #include <iwander_cbmpc/cbmpc.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 int main(void) {
   cbmpc_settings settings;
@@ -9,7 +11,16 @@ int main(void) {
   cbmpc_step_info info;
   char why[256];
   int ok;
-  cbmpc_default_settings(&settings);
+  /* The SONAME carries the major version, so a loaded library has the header's (cbmpc.h). */
+  if (atoi(cbmpc_version()) != CBMPC_VERSION_MAJOR) {
+    printf("library %s, header major %d\n", cbmpc_version(), CBMPC_VERSION_MAJOR);
+    return 1;
+  }
+  if (cbmpc_default_settings(&settings, sizeof settings) != CBMPC_OK) {
+    printf("cbmpc_default_settings failed: library %s, header %d.%d.%d\n", cbmpc_version(),
+           CBMPC_VERSION_MAJOR, CBMPC_VERSION_MINOR, CBMPC_VERSION_PATCH);
+    return 1;
+  }
   if (cbmpc_create(&settings, &controller, why, sizeof why) != CBMPC_OK) {
     printf("create failed: %s\n", why);
     return 1;
