@@ -52,6 +52,10 @@ add_library(iwander_cbmpc_core
   src/core/footprint_cbf.cpp
   src/core/ocp_model.cpp
   src/core/slsqp_ocp_solver.cpp
+  src/core/solver/input_preconditioner.cpp
+  src/core/solver/hull_pruning.cpp
+  src/core/solver/hildreth_qp.cpp
+  src/core/solver/face_cells.cpp
   src/core/ocp_record.cpp
   src/core/braking.cpp
   src/core/cbmpc_controller.cpp

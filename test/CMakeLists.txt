@@ -19,7 +19,8 @@ endfunction()
 foreach(suite test_kinematics test_footprint_cbf test_admittance_reference test_ocp_model
         test_settings test_braking test_cbmpc_controller test_variable_admittance test_metrics
         test_input_watchdog test_safe_envelope test_effort_term test_ocp_record
-        test_solver_contact test_percentile)
+        test_solver_contact test_percentile test_input_preconditioner test_hull_pruning
+        test_hildreth_qp test_face_cells)
   iwander_gtest(core ${suite} iwander_cbmpc_core)
 endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.

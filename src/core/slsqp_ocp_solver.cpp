@@ -1,21 +1,25 @@
 // Working-set SLSQP solver of the CB-MPC OCP.
 //
 // Plain single-shooting SLSQP on this problem stalls far from the optimum and cycles when the
-// argmax face of a point switches between iterates. Each step below fixes one of those:
+// argmax face of a point switches between iterates. Each step below fixes one of those; the
+// ones that stand alone are their own units in core/solver/ (named in brackets), each with its
+// own tests:
 //
 // 1. Preconditioning. Per input channel d the inputs are u_d = G_d y_d with G_d = L_d^{-T} and
 //    L_d L_d^T = the constant part of the Hessian (effort + jerk + Gauss-Newton tracking at
 //    theta = 0). SLSQP starts its BFGS from the identity, which is then nearly exact.
+//    [input_preconditioner.h]
 // 2. Checked working set. Only CBF rows close to binding at the warm start enter the first
 //    SLSQP run. After every run all N x N_obs rows are evaluated under the exact definition
 //    (face = the one OcpData::row_face names at the predicted state and plan); violated rows
-//    join and SLSQP runs again.
+//    join and SLSQP runs again. [face_cells.h: the working set's grid of (step, point) cells]
 // 3. Frozen faces. Inside one run each working row keeps its face, so the inner problem is
 //    smooth. A row whose exact face changed is re-faced only if it matters (it was binding or
 //    is now violated), and the same point's later steps that still had the old face take the
 //    new one at once (a point moving round a corner along the plan would otherwise be
 //    re-faced one step per run). A row that flips back to a face it had keeps both faces,
-//    where both separate the point at rest, which bounds the cycling.
+//    where both separate the point at rest, which bounds the cycling. [face_cells.h: carrying a
+//    re-facing to the later steps]
 // 4. Input bounds enter the working set only when an input comes near its limit.
 // 5. No slack while the hard problem has a solution: u = 0 always is feasible (every row
 //    reduces to gamma (h_0 - h_floor) >= 0, and each point's backoff is kept below that), so
@@ -26,19 +30,18 @@
 //    although the hard problem is feasible there.
 // 6. With frozen faces a row is affine in the obstacle point, so among points sharing a face at
 //    a step only the vertices of their convex hull can bind, and of those only the ones that are
-//    extreme for headings near the iterate's; only those enter SLSQP.
-// 7. Face prediction. Most extra working-set rounds came from a binding row whose argmax face
-//    changed between the warm start and the solution: each such change cost a full SLSQP run
+//    extreme for headings near the iterate's; only those enter SLSQP. [hull_pruning.h]
+// 7. Face prediction. Most extra working-set rounds come from a binding row whose argmax face
+//    changes between the warm start and the solution: each such change costs a full SLSQP run
 //    that restarts its BFGS. Before the first run, one or two QP steps in the preconditioned
 //    variables (where the cost Hessian is close to the identity) predict the solution; the
 //    faces read there, and the rows violated there, start the working set, and SLSQP starts
-//    from the prediction.
+//    from the prediction. [hildreth_qp.h: the predictor's QP]
 // 8. Search face. A too-close near end beside a corner may take either face; its cells start on
 //    the one the admittance reference's motion needs (searchFace), not the one rest prefers.
 // The exact check of step 2 is the guarantee; steps 3 to 8 only decide what SLSQP sees.
 #include <nlopt.h>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
@@ -48,6 +51,10 @@
 #include <limits>
 
 #include "iwander_cbmpc/core/ocp_solver.h"
+#include "iwander_cbmpc/core/solver/face_cells.h"
+#include "iwander_cbmpc/core/solver/hildreth_qp.h"
+#include "iwander_cbmpc/core/solver/hull_pruning.h"
+#include "iwander_cbmpc/core/solver/input_preconditioner.h"
 
 namespace iwander_cbmpc {
 
@@ -77,7 +84,7 @@ constexpr int kPredictionSteps = 2;
 constexpr int kPredictionSweeps = 50;
 // Half-width [rad] of the heading window in which a hull vertex must be extreme to enter SLSQP.
 // Rows are built at the predicted plan, which is close to the solution; a vertex that becomes
-// binding outside the window is found by the exact check and then always enters (forced_).
+// binding outside the window is found by the exact check and then always enters (FaceCells::forced).
 constexpr double kVertexHeadingWindow = 0.05;
 
 struct BoundRow {
@@ -86,40 +93,15 @@ struct BoundRow {
   double sign;  // +1: u <= upper, -1: -u <= -lower (OcpModel::inputBounds)
 };
 
-// Convex hull vertices (Andrew's monotone chain, collinear points dropped) of pts[idx].
-void hullVertices(const PointList& pts, std::vector<int>& idx, std::vector<int>& hull) {
-  hull.clear();
-  if (idx.size() <= 2) {
-    hull = idx;
-    return;
-  }
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-    return pts[a].x() < pts[b].x() || (pts[a].x() == pts[b].x() && pts[a].y() < pts[b].y());
-  });
-  auto cross = [&](int o, int a, int b) {
-    return (pts[a].x() - pts[o].x()) * (pts[b].y() - pts[o].y()) -
-           (pts[a].y() - pts[o].y()) * (pts[b].x() - pts[o].x());
-  };
-  std::vector<int>& h = hull;
-  h.resize(2 * idx.size());
-  std::size_t n = 0;
-  for (int i : idx) {
-    while (n >= 2 && cross(h[n - 2], h[n - 1], i) <= 0.0) --n;
-    h[n++] = i;
-  }
-  for (std::size_t t = idx.size() - 1, lower = n + 1; t-- > 0;) {
-    const int i = idx[t];
-    while (n >= lower && cross(h[n - 2], h[n - 1], i) <= 0.0) --n;
-    h[n++] = i;
-  }
-  h.resize(n > 1 ? n - 1 : n);  // the last point repeats the first
-}
-
 class SlsqpOcpSolver final : public OcpSolver {
  public:
   SlsqpOcpSolver(const OcpModel& model, const SolverSettings& settings, int max_obstacles)
-      : model_(model), settings_(settings), n_(model.horizon()), max_points_(max_obstacles) {
-    buildPreconditioner();
+      : model_(model),
+        settings_(settings),
+        n_(model.horizon()),
+        max_points_(max_obstacles),
+        preconditioner_(model.settings(), model.horizon(), model.step()),
+        cells_(model.horizon(), max_obstacles) {
     opt_hard_ = nlopt_create(NLOPT_LD_SLSQP, 3 * n_);
     opt_slack_ = nlopt_create(NLOPT_LD_SLSQP, 4 * n_);
     for (nlopt_opt opt : {opt_hard_, opt_slack_}) {
@@ -128,16 +110,10 @@ class SlsqpOcpSolver final : public OcpSolver {
       nlopt_set_maxeval(opt, settings_.max_inner_iterations);
     }
     const std::size_t cells = static_cast<std::size_t>(n_) * max_points_;
-    face_mask_.assign(cells, 0);
-    face_history_.assign(cells, 0);
     cell_value_.assign(cells, 0.0);
     cell_face_.assign(cells, 0);
     point_violated_.assign(max_points_, 0);
     point_backoff_.assign(max_points_, 0.0);
-    reface_step_.assign(max_points_, -1);
-    reface_from_.assign(max_points_, 0);
-    reface_to_.assign(max_points_, 0);
-    forced_.assign(cells, 0);
     stale_cells_.reserve(cells);
     inputs_.resize(n_);
     anchor_.resize(n_);
@@ -262,42 +238,9 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
  private:
-  // ---- preconditioning --------------------------------------------------------------------
-  void buildPreconditioner() {
-    const double t = model_.step();
-    const OcpSettings& ocp = model_.settings();
-    Eigen::MatrixXd second_diff = Eigen::MatrixXd::Zero(n_, n_);  // jerk rows without history
-    for (int k = 0; k < n_; ++k) {
-      second_diff(k, k) = 1.0;
-      if (k >= 1) second_diff(k, k - 1) = -2.0;
-      if (k >= 2) second_diff(k, k - 2) = 1.0;
-    }
-    // x_k = T sum_{m<k} u_m at theta = 0 (k = 1..N): lower-triangular ones.
-    const Eigen::MatrixXd sum = Eigen::MatrixXd::Ones(n_, n_).triangularView<Eigen::Lower>();
-    for (int d = 0; d < 3; ++d) {
-      const Eigen::MatrixXd hessian =
-          2.0 * (ocp.weight_effort[d] * Eigen::MatrixXd::Identity(n_, n_) +
-                 ocp.weight_jerk[d] / std::pow(t, 4) * second_diff.transpose() * second_diff +
-                 ocp.weight_tracking[d] * t * t * sum.transpose() * sum);
-      const Eigen::LLT<Eigen::MatrixXd> llt(hessian);
-      const Eigen::MatrixXd l = llt.matrixL();
-      lt_[d] = l.transpose();                                   // y = L^T u
-      g_[d] = l.transpose().triangularView<Eigen::Upper>().solve(
-          Eigen::MatrixXd::Identity(n_, n_));                   // u = L^{-T} y
-    }
-    const double rho2 = ocp.slack_weight_quadratic;
-    slack_scale_ = std::sqrt(std::max(2.0 * rho2, 1.0));        // sigma = s * scale
-  }
-
+  // ---- variables (InputPreconditioner) ----------------------------------------------------
   void encode(const InputSequence& u, const std::vector<double>& s, double* x) const {
-    for (int d = 0; d < 3; ++d) {
-      for (int k = 0; k < n_; ++k) {
-        double y = 0.0;
-        for (int m = k; m < n_; ++m) y += lt_[d](k, m) * u[m][d];
-        x[d * n_ + k] = y;
-      }
-    }
-    for (int k = 0; k < n_; ++k) x[3 * n_ + k] = s[k] * slack_scale_;
+    preconditioner_.encode(u, s, x);
   }
 
   // Decodes x into inputs_/slack_ and recomputes the rollout unless x is the last one seen
@@ -306,28 +249,15 @@ class SlsqpOcpSolver final : public OcpSolver {
     if (std::memcmp(x, last_x_.data(), nx * sizeof(double)) == 0 && nx == last_nx_) return;
     std::memcpy(last_x_.data(), x, nx * sizeof(double));
     last_nx_ = nx;
-    for (int d = 0; d < 3; ++d) {
-      for (int k = 0; k < n_; ++k) {
-        double u = 0.0;
-        for (int m = k; m < n_; ++m) u += g_[d](k, m) * x[d * n_ + m];
-        inputs_[k][d] = u;
-      }
-    }
+    preconditioner_.decodeInputs(x, inputs_);
     const bool with_slack = nx == static_cast<unsigned>(4 * n_);
-    for (int k = 0; k < n_; ++k) slack_[k] = with_slack ? x[3 * n_ + k] / slack_scale_ : 0.0;
+    const double scale = preconditioner_.slackScale();
+    for (int k = 0; k < n_; ++k) slack_[k] = with_slack ? x[3 * n_ + k] / scale : 0.0;
     model_.computeRollout(inputs_, rollout_);
   }
 
-  // grad_y_d = G_d^T grad_u_d, for gradients whose entries m > k_max are zero.
   void toVariableGradient(const InputSequence& grad_u, int k_max, double sign, double* out) const {
-    for (int d = 0; d < 3; ++d) {
-      for (int j = 0; j < n_; ++j) {
-        double acc = 0.0;
-        const int m_max = std::min(j, k_max);
-        for (int m = 0; m <= m_max; ++m) acc += g_[d](m, j) * grad_u[m][d];
-        out[d * n_ + j] = sign * acc;
-      }
-    }
+    preconditioner_.toVariableGradient(grad_u, k_max, sign, out);
   }
 
   // ---- NLopt callbacks --------------------------------------------------------------------
@@ -344,7 +274,7 @@ class SlsqpOcpSolver final : public OcpSolver {
       self->toVariableGradient(self->grad_u_, self->n_ - 1, 1.0, grad);
       if (with_slack) {
         for (int k = 0; k < self->n_; ++k) {
-          grad[3 * self->n_ + k] = self->grad_s_[k] / self->slack_scale_;
+          grad[3 * self->n_ + k] = self->grad_s_[k] / self->preconditioner_.slackScale();
         }
       }
     }
@@ -374,7 +304,7 @@ class SlsqpOcpSolver final : public OcpSolver {
         self->toVariableGradient(self->row_grad_, row.k, -1.0, g);
         if (with_slack) {
           std::fill(g + 3 * n, g + 4 * n, 0.0);
-          g[3 * n + row.k] = -1.0 / self->slack_scale_;
+          g[3 * n + row.k] = -1.0 / self->preconditioner_.slackScale();
         }
       }
       ++i;
@@ -384,7 +314,9 @@ class SlsqpOcpSolver final : public OcpSolver {
       if (grad) {
         double* g = grad + static_cast<std::size_t>(i) * nx;
         std::fill(g, g + nx, 0.0);
-        for (int j = b.k; j < n; ++j) g[b.channel * n + j] = b.sign * self->g_[b.channel](b.k, j);
+        for (int j = b.k; j < n; ++j) {
+          g[b.channel * n + j] = b.sign * self->preconditioner_.inputSensitivity(b.channel, b.k, j);
+        }
       }
       ++i;
     }
@@ -414,14 +346,10 @@ class SlsqpOcpSolver final : public OcpSolver {
                                 data_->row_face, model_.settings().corner_face_margin, true);
   }
 
-  std::size_t cell(int k, int point) const {
-    return static_cast<std::size_t>(k) * max_points_ + point;
-  }
+  std::size_t cell(int k, int point) const { return cells_.index(k, point); }
 
   void initialiseWorkingSet(int points) {
-    std::fill(face_mask_.begin(), face_mask_.end(), 0);
-    std::fill(face_history_.begin(), face_history_.end(), 0);
-    std::fill(forced_.begin(), forced_.end(), 0);
+    cells_.clear();
     bound_rows_.clear();
     model_.computeRollout(inputs_, rollout_);
     for (int k = 0; k < n_; ++k) {
@@ -430,8 +358,8 @@ class SlsqpOcpSolver final : public OcpSolver {
         const int face = searchFace(k, i, rowFace(rollout_, inputs_, k, i));
         const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i));
         if (r < settings_.working_set_margin) {
-          face_mask_[cell(k, i)] = static_cast<std::uint8_t>(1u << face);
-          face_history_[cell(k, i)] = face_mask_[cell(k, i)];
+          cells_.mask(cell(k, i)) = static_cast<std::uint8_t>(1u << face);
+          cells_.history(cell(k, i)) = cells_.mask(cell(k, i));
         }
       }
       addNearBounds(k);
@@ -542,14 +470,14 @@ class SlsqpOcpSolver final : public OcpSolver {
         group_.clear();
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
         for (int i = 0; i < points; ++i) {
-          if (!(face_mask_[cell(k, i)] & bit)) continue;
-          if (data_->floorOf(i) != common_floor || forced_[cell(k, i)]) {
+          if (!(cells_.mask(cell(k, i)) & bit)) continue;
+          if (data_->floorOf(i) != common_floor || cells_.forced(cell(k, i))) {
             cbf_rows_.push_back({k, i, face});
           } else {
             group_.push_back(i);
           }
         }
-        hullVertices(data_->obstacles, group_, hull_);
+        convexHullVertices(data_->obstacles, group_, hull_);
         if (hull_.size() > 2) keepVerticesFacingTheRobot(k, face);
         for (int i : hull_) cbf_rows_.push_back({k, i, face});
       }
@@ -563,32 +491,11 @@ class SlsqpOcpSolver final : public OcpSolver {
   // if that angle, over theta_k +- kVertexHeadingWindow, can fall in its normal cone.
   // This is a heuristic on what SLSQP sees; the exact check after the run is the guarantee.
   void keepVerticesFacingTheRobot(int k, int face) {
-    constexpr double kPi = 3.14159265358979323846;
-    const double gamma = model_.settings().cbf_rate;
     const Eigen::Vector2d n = faceNormal(face);
-    const double lo = rollout_.states[k].z() + std::atan2(n.y(), n.x()) + kPi +
-                      std::atan2(inputs_[k].z(), gamma) - kVertexHeadingWindow;
-    const double width = 2.0 * kVertexHeadingWindow;
-    const auto wrap = [&](double a) {
-      a = std::fmod(a, 2.0 * kPi);
-      return a < 0.0 ? a + 2.0 * kPi : a;
-    };
-    const auto overlaps = [&](double a0, double wa, double b0, double wb) {
-      return wrap(b0 - a0) <= wa || wrap(a0 - b0) <= wb;
-    };
-    const PointList& pts = data_->obstacles;
-    const std::size_t m = hull_.size();
-    // Outward normal angle of the counter-clockwise edge from hull_[i] to hull_[i + 1].
-    const auto edgeNormal = [&](std::size_t i) {
-      const Point2 d = pts[hull_[(i + 1) % m]] - pts[hull_[i]];
-      return std::atan2(-d.x(), d.y());
-    };
-    kept_.clear();
-    for (std::size_t i = 0; i < m; ++i) {
-      const double from = edgeNormal((i + m - 1) % m);
-      const double cone = wrap(edgeNormal(i) - from);
-      if (overlaps(lo, width, from, cone)) kept_.push_back(hull_[i]);
-    }
+    const double from =
+        bindingDirectionFrom(rollout_.states[k].z(), std::atan2(n.y(), n.x()), inputs_[k].z(),
+                             model_.settings().cbf_rate, kVertexHeadingWindow);
+    keepVerticesExtremeWithin(data_->obstacles, hull_, from, 2.0 * kVertexHeadingWindow, kept_);
     hull_.swap(kept_);
   }
 
@@ -691,7 +598,7 @@ class SlsqpOcpSolver final : public OcpSolver {
       // near-binding rows along, because violations of one point cluster in time and adding
       // them one solve at a time costs a full SLSQP run each.
       std::fill(point_violated_.begin(), point_violated_.end(), 0);
-      std::fill(reface_step_.begin(), reface_step_.end(), -1);
+      cells_.beginRound();
       for (int k = 0; k < n_; ++k) {
         for (int i = 0; i < points; ++i) {
           const Point2& p = data_->obstacles[i];
@@ -699,7 +606,7 @@ class SlsqpOcpSolver final : public OcpSolver {
           const double r = model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i)) + slack_[k];
           cell_face_[cell(k, i)] = static_cast<std::uint8_t>(face);
           cell_value_[cell(k, i)] = r;
-          if (face_mask_[cell(k, i)] == 0 && r < -check_tol) point_violated_[i] = 1;
+          if (cells_.mask(cell(k, i)) == 0 && r < -check_tol) point_violated_[i] = 1;
         }
       }
       bool changed = false;
@@ -710,8 +617,8 @@ class SlsqpOcpSolver final : public OcpSolver {
           const int face = cell_face_[cell(k, i)];
           const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
           const double r = cell_value_[cell(k, i)];
-          std::uint8_t& mask = face_mask_[cell(k, i)];
-          std::uint8_t& history = face_history_[cell(k, i)];
+          std::uint8_t& mask = cells_.mask(cell(k, i));
+          std::uint8_t& history = cells_.history(cell(k, i));
           if (mask == 0) {
             if (r < -check_tol || (point_violated_[i] && r < settings_.working_set_margin)) {
               const int anchor_face = rowFace(anchor_rollout_, anchor_, k, i);
@@ -722,9 +629,9 @@ class SlsqpOcpSolver final : public OcpSolver {
             continue;
           }
           if (mask & bit) {
-            if (r < -check_tol && !forced_[cell(k, i)]) {
+            if (r < -check_tol && !cells_.forced(cell(k, i))) {
               // Right face, yet violated: pruning left this vertex out of SLSQP.
-              forced_[cell(k, i)] = 1;
+              cells_.forced(cell(k, i)) = 1;
               changed = true;
             }
             continue;
@@ -741,11 +648,7 @@ class SlsqpOcpSolver final : public OcpSolver {
             mask = (history & bit) ? keepBothFaces(i, mask, bit) : bit;  // cycling
             history = static_cast<std::uint8_t>(history | bit);
             changed = true;
-            if (reface_step_[i] < 0) {
-              reface_step_[i] = k;
-              reface_from_[i] = before;
-              reface_to_[i] = mask;
-            }
+            cells_.noteRefacing(i, k, before, mask);
           } else {
             stale_cells_.push_back(static_cast<int>(cell(k, i)));
           }
@@ -754,15 +657,15 @@ class SlsqpOcpSolver final : public OcpSolver {
       for (int k = 0; k < n_; ++k) {
         if (outsideBounds(k, check_tol)) changed |= addNearBounds(k);
       }
-      propagateRefacing(points);
+      cells_.propagateRefacing(points);
       if (changed) {
         // SLSQP runs again anyway: bring every working row whose face went stale up to the
         // current plan too, or it flips one run later.
         for (int c : stale_cells_) {
           const std::uint8_t bit = static_cast<std::uint8_t>(1u << cell_face_[c]);
-          face_mask_[c] = (face_history_[c] & bit) ? static_cast<std::uint8_t>(face_mask_[c] | bit)
+          cells_.mask(c) = (cells_.history(c) & bit) ? static_cast<std::uint8_t>(cells_.mask(c) | bit)
                                                    : bit;
-          face_history_[c] = static_cast<std::uint8_t>(face_history_[c] | bit);
+          cells_.history(c) = static_cast<std::uint8_t>(cells_.history(c) | bit);
         }
       }
       stale_cells_.clear();
@@ -771,30 +674,6 @@ class SlsqpOcpSolver final : public OcpSolver {
     sol.status = SolveStatus::kOuterLimit;
     sol.message = "working set did not settle within max_outer_iterations";
     return false;
-  }
-
-  // Dual coordinate ascent (Hildreth) on the QP  min 1/2 |d - d0|^2  s.t.  values_[c] + A_c d >= 0
-  // for the first `rows` columns A_c of qp_rows_ (their squared norms in row_norms_),
-  // d = d0 on entry. Each sweep updates every multiplier in turn; it stops after `sweeps` or
-  // when no multiplier moved the step by more than `tol`.
-  void dualCoordinateAscent(Eigen::Index rows, int sweeps, double tol, Eigen::VectorXd& d) {
-    multipliers_.head(rows).setZero();
-    for (int sweep = 0; sweep < sweeps; ++sweep) {
-      double largest = 0.0;
-      for (Eigen::Index c = 0; c < rows; ++c) {
-        if (!(row_norms_[c] > 1e-12)) continue;
-        const double residual = values_[static_cast<std::size_t>(c)] +
-                                qp_rows_.col(c).dot(d);
-        const double updated = std::max(0.0, multipliers_[c] - residual / row_norms_[c]);
-        const double change = updated - multipliers_[c];
-        if (change != 0.0) {
-          d += change * qp_rows_.col(c);
-          multipliers_[c] = updated;
-          largest = std::max(largest, std::abs(change) * row_norms_[c]);
-        }
-      }
-      if (largest < tol) break;
-    }
   }
 
   // One predictor step from inputs_: the QP d = argmin 1/2 |d|^2 + g^T d s.t. r + A d >= 0 over
@@ -823,7 +702,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
     Eigen::VectorXd& d = predicted_step_;
     d = -Eigen::Map<const Eigen::VectorXd>(x_grad_.data(), nx);
-    dualCoordinateAscent(rows, kPredictionSweeps, 1e-6, d);
+    hildrethQp(qp_rows_, rows, values_, row_norms_, kPredictionSweeps, 1e-6, multipliers_, d);
     if (!d.allFinite()) return false;  // keep the warm start
     for (unsigned j = 0; j < nx; ++j) x_[j] += d[j];
     last_nx_ = 0;
@@ -844,38 +723,21 @@ class SlsqpOcpSolver final : public OcpSolver {
         if (!(cbf.barrier(body) > 0.0)) continue;
         const int face = rowFace(rollout_, inputs_, k, i);
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << face);
-        std::uint8_t& mask = face_mask_[cell(k, i)];
+        std::uint8_t& mask = cells_.mask(cell(k, i));
         if (mask != 0) {
           if (!(mask & bit)) {
             mask = bit;
-            face_history_[cell(k, i)] |= bit;
+            cells_.history(cell(k, i)) |= bit;
             changed = true;
           }
         } else if (model_.row(rollout_, inputs_, k, p, face, data_->floorOf(i)) < 0.0) {
           mask = bit;
-          face_history_[cell(k, i)] = bit;
+          cells_.history(cell(k, i)) = bit;
           changed = true;
         }
       }
     }
     return changed;
-  }
-
-  // A point re-faced at step k moves around the footprint along the plan: at the next run the
-  // plan shifts and the same change shows at step k + 1, one SLSQP run per step (a walker
-  // pressed into a corner re-faced its corner points one step per run for the whole horizon
-  // and never settled). So the later steps whose cells still had the old face take the new one
-  // now.
-  void propagateRefacing(int points) {
-    for (int i = 0; i < points; ++i) {
-      if (reface_step_[i] < 0) continue;
-      for (int k = reface_step_[i] + 1; k < n_; ++k) {
-        std::uint8_t& mask = face_mask_[cell(k, i)];
-        if (mask != reface_from_[i]) continue;
-        mask = reface_to_[i];
-        face_history_[cell(k, i)] = static_cast<std::uint8_t>(face_history_[cell(k, i)] | mask);
-      }
-    }
   }
 
   // Whether u = 0 keeps every exact row and bound (it does for every point outside its floor).
@@ -906,10 +768,10 @@ class SlsqpOcpSolver final : public OcpSolver {
       const int at_rest = cbf.activeFace(data_->obstacles[i]);
       for (int k = 0; k < n_; ++k) {
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << searchFace(k, i, at_rest));
-        std::uint8_t& mask = face_mask_[cell(k, i)];
+        std::uint8_t& mask = cells_.mask(cell(k, i));
         if (mask != 0) {
           mask = bit;
-          face_history_[cell(k, i)] |= bit;
+          cells_.history(cell(k, i)) |= bit;
         }
       }
     }
@@ -943,7 +805,9 @@ class SlsqpOcpSolver final : public OcpSolver {
     }
     const BoundRow& b = bound_rows_[index - cbf_rows_.size()];
     std::fill(g, g + nx, 0.0);
-    for (int j = b.k; j < n_; ++j) g[b.channel * n_ + j] = b.sign * g_[b.channel](b.k, j);
+    for (int j = b.k; j < n_; ++j) {
+      g[b.channel * n_ + j] = b.sign * preconditioner_.inputSensitivity(b.channel, b.k, j);
+    }
   }
 
   // ---- bookkeeping ------------------------------------------------------------------------
@@ -977,9 +841,8 @@ class SlsqpOcpSolver final : public OcpSolver {
   SolverSettings settings_;
   int n_;
   int max_points_;
-  Eigen::MatrixXd lt_[3];
-  Eigen::MatrixXd g_[3];
-  double slack_scale_ = 1.0;
+  InputPreconditioner preconditioner_;
+  FaceCells cells_;
   nlopt_opt opt_hard_ = nullptr;
   nlopt_opt opt_slack_ = nullptr;
 
@@ -1008,8 +871,6 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<double> tolerances_;
   std::vector<double> bounds_scratch_;
 
-  std::vector<std::uint8_t> face_mask_;     // per (k, point): faces imposed in SLSQP
-  std::vector<std::uint8_t> face_history_;  // per (k, point): faces ever imposed this step
   std::vector<CbfRow> cbf_rows_;
   std::vector<BoundRow> bound_rows_;
   std::vector<int> group_;
@@ -1019,10 +880,6 @@ class SlsqpOcpSolver final : public OcpSolver {
   std::vector<std::uint8_t> cell_face_;   // per (k, point): exact face at the last plan
   std::vector<std::uint8_t> point_violated_;
   std::vector<double> point_backoff_;  // per point: the backoff of its rows in SLSQP
-  std::vector<int> reface_step_;               // per point: first step re-faced this round, or -1
-  std::vector<std::uint8_t> reface_from_;      // per point: its faces before that
-  std::vector<std::uint8_t> reface_to_;        // per point: its faces after that
-  std::vector<std::uint8_t> forced_;  // per (k, point): enters SLSQP whatever the pruning says
   std::vector<int> stale_cells_;  // working cells whose face changed but did not matter
 
   InputSequence zero_inputs_;
