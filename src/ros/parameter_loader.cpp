@@ -1,6 +1,5 @@
 #include "parameter_loader.h"
 
-#include <ros/param.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 
 #include "iwander_cbmpc/core/safe_envelope.h"
 #include "iwander_cbmpc/core/settings_fields.h"
+#include "parameter_table.h"
 
 namespace iwander_cbmpc {
 namespace ros_node {
@@ -18,68 +18,19 @@ namespace {
 
 using XmlRpc::XmlRpcValue;
 
-// One row of the table: how to read a value of the right type into the config, and print it.
-struct Entry {
-  std::string key;
-  std::function<bool(const XmlRpcValue&, NodeConfig&, std::string&)> read;
-  std::function<std::string(const NodeConfig&)> show;
-};
-
-bool asDouble(const XmlRpcValue& v, double& out) {
-  if (v.getType() == XmlRpcValue::TypeDouble) {
-    out = static_cast<double>(XmlRpcValue(v));
-    return true;
-  }
-  if (v.getType() == XmlRpcValue::TypeInt) {
-    out = static_cast<int>(XmlRpcValue(v));
-    return true;
-  }
-  return false;
-}
+using Entry = ParameterEntry<NodeConfig>;
 
 template <typename Get>
 Entry doubleEntry(const std::string& key, Get get) {
-  return {key,
-          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-            if (!asDouble(v, get(c))) {
-              why = "expected a number";
-              return false;
-            }
-            return true;
-          },
-          [get](const NodeConfig& c) {
-            std::ostringstream os;
-            os << get(const_cast<NodeConfig&>(c));
-            return os.str();
-          }};
+  return doubleParameter<NodeConfig>(key, get);
 }
-
 template <typename Get>
 Entry intEntry(const std::string& key, Get get) {
-  return {key,
-          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-            if (v.getType() != XmlRpcValue::TypeInt) {
-              why = "expected an integer";
-              return false;
-            }
-            get(c) = static_cast<int>(XmlRpcValue(v));
-            return true;
-          },
-          [get](const NodeConfig& c) { return std::to_string(get(const_cast<NodeConfig&>(c))); }};
+  return intParameter<NodeConfig>(key, get);
 }
-
 template <typename Get>
 Entry stringEntry(const std::string& key, Get get) {
-  return {key,
-          [get](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-            if (v.getType() != XmlRpcValue::TypeString) {
-              why = "expected a string";
-              return false;
-            }
-            get(c) = static_cast<std::string>(XmlRpcValue(v));
-            return true;
-          },
-          [get](const NodeConfig& c) { return get(const_cast<NodeConfig&>(c)); }};
+  return stringParameter<NodeConfig>(key, get);
 }
 
 // A row of the core's field table (settings_fields.h) as a parameter: "ocp.step_s" is
@@ -237,25 +188,7 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   LoadResult result;
   NodeConfig& c = result.config;
   const std::vector<Entry> entries = table();
-  const std::string prefix = private_nh.getNamespace() + "/";
-  std::set<std::string> known;
-  for (const Entry& e : entries) {
-    known.insert(e.key);
-    if (!private_nh.hasParam(e.key)) continue;
-    XmlRpcValue value;
-    private_nh.getParam(e.key, value);
-    std::string why;
-    if (!e.read(value, c, why)) result.errors.push_back("~" + e.key + ": " + why);
-  }
-  // Unknown keys are typos until proven otherwise: a misspelt limit must not silently default.
-  std::vector<std::string> names;
-  if (ros::param::getParamNames(names)) {
-    for (const std::string& name : names) {
-      if (name.compare(0, prefix.size(), prefix) != 0) continue;
-      const std::string key = name.substr(prefix.size());
-      if (!known.count(key)) result.errors.push_back("~" + key + ": unknown parameter");
-    }
-  }
+  readParameters(private_nh, entries, c, result.errors);
   // The derived values follow their source unless given explicitly.
   if (!private_nh.hasParam("rate_hz") && c.cbmpc.ocp.step_s > 0.0) c.rate_hz = 1.0 / c.cbmpc.ocp.step_s;
   applyDerivedSettings(c);

@@ -70,6 +70,7 @@
 #include "iwander_cbmpc/sim/simulated_user.h"
 #include "iwander_cbmpc/sim/walker_simulation.h"
 #include "iwander_cbmpc/sim/world.h"
+#include "parameter_table.h"
 #include "node_command_line.h"
 #include "world_markers.h"
 
@@ -109,7 +110,11 @@ sensor_msgs::LaserScan toMessage(const perception::LaserScan& s, const std::stri
 struct SimulatorParams {
   std::string world_path;
   int seed = 1;
+  std::string user = "blindfolded";
   sim::UserBehaviour behaviour = sim::UserBehaviour::kBlindfolded;
+  /// The simulated walker's footprint; its corners carry the simulated LiDARs. The controller's
+  /// footprint/* must say the same (sim.launch passes one value to both).
+  FootprintSettings footprint;
   bool reverse = false;
   double speed_up = 1.0;
   double timeout_s = 120.0;
@@ -120,6 +125,7 @@ struct SimulatorParams {
   double lockstep_period_s = OcpSettings().step_s;  // the controller's T; 0: no lockstep
   double lockstep_timeout_s = 0.5;
   std::string fault = "none";
+  std::string fault_lidar_name = "front_right";
   int fault_lidar = 0;  // 0 front-right, 1 rear-left, kBothLidars
   std::string fault_invalid_range = "nan";
   double fault_start_s = 4.0;
@@ -130,56 +136,90 @@ struct SimulatorParams {
   std::vector<std::string> hold_start_until_subscribed;
 };
 
+// The simulator's private parameters (parameter_table.h: a wrong type or an unknown key is
+// refused, like the controller's).
+std::vector<ros_node::ParameterEntry<SimulatorParams>> parameterTable() {
+  using P = SimulatorParams;
+  using namespace ros_node;
+  return {
+      stringParameter<P>("world", [](P& p) -> std::string& { return p.world_path; }),
+      intParameter<P>("seed", [](P& p) -> int& { return p.seed; }),
+      stringParameter<P>("user", [](P& p) -> std::string& { return p.user; }),
+      boolParameter<P>("reverse", [](P& p) -> bool& { return p.reverse; }),
+      doubleParameter<P>("footprint/half_length",
+                         [](P& p) -> double& { return p.footprint.half_length; }),
+      doubleParameter<P>("footprint/half_width",
+                         [](P& p) -> double& { return p.footprint.half_width; }),
+      doubleParameter<P>("speed_up", [](P& p) -> double& { return p.speed_up; }),
+      doubleParameter<P>("timeout_s", [](P& p) -> double& { return p.timeout_s; }),
+      doubleParameter<P>("start_delay_s", [](P& p) -> double& { return p.start_delay_s; }),
+      boolParameter<P>("exit_when_done", [](P& p) -> bool& { return p.exit_when_done; }),
+      stringParameter<P>("summary_file", [](P& p) -> std::string& { return p.summary_file; }),
+      stringParameter<P>("controller_label",
+                         [](P& p) -> std::string& { return p.controller_label; }),
+      doubleParameter<P>("lockstep_period_s", [](P& p) -> double& { return p.lockstep_period_s; }),
+      doubleParameter<P>("lockstep_timeout_s",
+                         [](P& p) -> double& { return p.lockstep_timeout_s; }),
+      stringParameter<P>("fault", [](P& p) -> std::string& { return p.fault; }),
+      stringParameter<P>("fault_lidar", [](P& p) -> std::string& { return p.fault_lidar_name; }),
+      stringParameter<P>("fault_invalid_range",
+                         [](P& p) -> std::string& { return p.fault_invalid_range; }),
+      doubleParameter<P>("fault_start_s", [](P& p) -> double& { return p.fault_start_s; }),
+      doubleParameter<P>("fault_duration_s", [](P& p) -> double& { return p.fault_duration_s; }),
+      doubleParameter<P>("fault_valid_fraction",
+                         [](P& p) -> double& { return p.fault_valid_fraction; }),
+      doubleParameter<P>("fault_spike_factor",
+                         [](P& p) -> double& { return p.fault_spike_factor; }),
+      doubleParameter<P>("fault_clock_jump_s",
+                         [](P& p) -> double& { return p.fault_clock_jump_s; }),
+      stringListParameter<P>("hold_start_until_subscribed",
+                             [](P& p) -> std::vector<std::string>& {
+                               return p.hold_start_until_subscribed;
+                             }),
+  };
+}
+
 SimulatorParams loadParams(const ros::NodeHandle& pnh) {
   SimulatorParams p;
-  if (!pnh.getParam("world", p.world_path)) {
-    throw std::runtime_error("~world (path of a world file) is required");
+  p.controller_label = "unknown";
+  std::vector<std::string> errors;
+  ros_node::readParameters(pnh, parameterTable(), p, errors);
+  if (!errors.empty()) {
+    std::string text;
+    for (const auto& e : errors) text += (text.empty() ? "" : "; ") + e;
+    throw std::runtime_error(text);
   }
-  pnh.param("seed", p.seed, p.seed);
-  std::string user = "blindfolded";
-  pnh.param("user", user, user);
-  if (!sim::parseUserBehaviour(user, p.behaviour)) {
-    throw std::runtime_error("~user must be blindfolded or sighted, got '" + user + "'");
+  if (p.world_path.empty()) throw std::runtime_error("~world (path of a world file) is required");
+  if (!sim::parseUserBehaviour(p.user, p.behaviour)) {
+    throw std::runtime_error("~user must be blindfolded or sighted, got '" + p.user + "'");
   }
-  pnh.param("reverse", p.reverse, p.reverse);
-  pnh.param("speed_up", p.speed_up, p.speed_up);
-  pnh.param("timeout_s", p.timeout_s, p.timeout_s);
-  pnh.param("start_delay_s", p.start_delay_s, p.start_delay_s);
-  pnh.param("exit_when_done", p.exit_when_done, p.exit_when_done);
-  pnh.param("summary_file", p.summary_file, p.summary_file);
-  pnh.param("controller_label", p.controller_label, std::string("unknown"));
-  pnh.param("lockstep_period_s", p.lockstep_period_s, p.lockstep_period_s);
-  pnh.param("lockstep_timeout_s", p.lockstep_timeout_s, p.lockstep_timeout_s);
+  CbmpcSettings with_footprint;  // the footprint's bounds are the core field table's
+  with_footprint.footprint = p.footprint;
+  for (const auto& v : with_footprint.validate()) {
+    throw std::runtime_error("~" + v.key + ": " + v.message);
+  }
   if (!(std::isfinite(p.lockstep_period_s) && p.lockstep_period_s >= 0.0)) {
     throw std::runtime_error("~lockstep_period_s must be finite and >= 0 (0: no lockstep)");
   }
   if (!(std::isfinite(p.lockstep_timeout_s) && p.lockstep_timeout_s > 0.0)) {
     throw std::runtime_error("~lockstep_timeout_s must be finite and > 0");
   }
-  pnh.param("fault", p.fault, p.fault);
   static const char* const kFaults[] = {"none",        "lidar_silent", "lidars_silent",
                                         "frozen_stamp", "valid_beams",  "ft_silent",
                                         "wrench_spike", "clock_jump"};
   if (std::find(std::begin(kFaults), std::end(kFaults), p.fault) == std::end(kFaults)) {
     throw std::runtime_error("~fault '" + p.fault + "' is not one of the documented faults");
   }
-  std::string lidar = "front_right";
-  pnh.param("fault_lidar", lidar, lidar);
+  const std::string& lidar = p.fault_lidar_name;
   if (lidar != "front_right" && lidar != "rear_left" && lidar != "both") {
     throw std::runtime_error("~fault_lidar must be front_right, rear_left or both");
   }
   p.fault_lidar = lidar == "front_right" ? 0 : lidar == "rear_left" ? 1 : kBothLidars;
-  pnh.param("fault_invalid_range", p.fault_invalid_range, p.fault_invalid_range);
   static const char* const kInvalidRanges[] = {"nan", "zero", "negative", "beyond_max"};
   if (std::find(std::begin(kInvalidRanges), std::end(kInvalidRanges), p.fault_invalid_range) ==
       std::end(kInvalidRanges)) {
     throw std::runtime_error("~fault_invalid_range must be nan, zero, negative or beyond_max");
   }
-  pnh.param("fault_start_s", p.fault_start_s, p.fault_start_s);
-  pnh.param("fault_duration_s", p.fault_duration_s, p.fault_duration_s);
-  pnh.param("fault_valid_fraction", p.fault_valid_fraction, p.fault_valid_fraction);
-  pnh.param("fault_spike_factor", p.fault_spike_factor, p.fault_spike_factor);
-  pnh.param("fault_clock_jump_s", p.fault_clock_jump_s, p.fault_clock_jump_s);
   if (!(std::isfinite(p.fault_start_s) && p.fault_start_s >= 0.0 &&
         std::isfinite(p.fault_duration_s) && p.fault_duration_s >= 0.0 &&
         p.fault_valid_fraction >= 0.0 && p.fault_valid_fraction <= 1.0 &&
@@ -191,8 +231,6 @@ SimulatorParams loadParams(const ros::NodeHandle& pnh) {
     throw std::runtime_error("~fault clock_jump needs /use_sim_time (the node owns /clock)");
   }
   if (p.seed < 0) throw std::runtime_error("~seed must be >= 0");
-  pnh.param("hold_start_until_subscribed", p.hold_start_until_subscribed,
-            p.hold_start_until_subscribed);
   // Unpaced or much faster, the 40 Hz scans outrun the controller's message handling (their
   // stamps fall behind /clock and the watchdog rightly calls them stale).
   if (!(std::isfinite(p.speed_up) && p.speed_up > 0.0 && p.speed_up <= 10.0)) {
@@ -213,7 +251,7 @@ SimulatorParams loadParams(const ros::NodeHandle& pnh) {
 class SimulatorNode {
  public:
   SimulatorNode(ros::NodeHandle nh, const ros::NodeHandle& pnh)
-      : nh_(nh), params_(loadParams(pnh)) {
+      : nh_(nh), params_(loadParams(pnh)), footprint_(params_.footprint) {
     world_ = sim::loadWorldFile(params_.world_path);
     if (params_.reverse) world_ = sim::reversed(world_);
     if (!world_.has_goal) throw std::runtime_error("world " + params_.world_path + " has no goal");
@@ -234,8 +272,8 @@ class SimulatorNode {
           sim::SimulatedUser::blindfolded(user, world_.goal));
     }
     // The same seeds as sim::runTrial, so a node run and a ROS-free trial see the same noise.
-    front_ = std::make_unique<sim::LidarSim>(sim::frontRightLidar(), 2u * seed + 1u);
-    rear_ = std::make_unique<sim::LidarSim>(sim::rearLeftLidar(), 2u * seed + 2u);
+    front_ = std::make_unique<sim::LidarSim>(sim::frontRightLidar(footprint_), 2u * seed + 1u);
+    rear_ = std::make_unique<sim::LidarSim>(sim::rearLeftLidar(footprint_), 2u * seed + 2u);
 
     if (ros::Time::isSimTime()) {
       clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 1);
@@ -574,7 +612,7 @@ class SimulatorNode {
 
   ros::NodeHandle nh_;
   SimulatorParams params_;
-  FootprintSettings footprint_;  // the walker's, as in the controller (paper Table II)
+  FootprintSettings footprint_;  // ~footprint/*: the walker's, as the controller's
   sim::WorldFile world_;
   std::unique_ptr<sim::SimulatedUser> user_;
   std::unique_ptr<sim::LidarSim> front_;

@@ -30,11 +30,17 @@ Point2 toWorld(const WorldPose& pose, const Point2& base) {
 
 }  // namespace
 
-LidarSimSettings frontRightLidar() { return LidarSimSettings{}; }
-
-LidarSimSettings rearLeftLidar() {
+LidarSimSettings frontRightLidar(const FootprintSettings& footprint) {
   LidarSimSettings s;
-  s.mount = perception::MountPose{-0.45, 0.40, 0.30, kPi / 2.0};
+  s.mount = perception::MountPose{footprint.half_length, -footprint.half_width, kLidarMountHeight,
+                                  -kPi / 2.0};
+  return s;
+}
+
+LidarSimSettings rearLeftLidar(const FootprintSettings& footprint) {
+  LidarSimSettings s;
+  s.mount = perception::MountPose{-footprint.half_length, footprint.half_width, kLidarMountHeight,
+                                  kPi / 2.0};
   return s;
 }
 

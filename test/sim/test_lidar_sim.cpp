@@ -4,6 +4,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+#include <utility>
 #include <limits>
 
 #include "iwander_cbmpc/sim/lidar_sim.h"
@@ -208,4 +213,41 @@ TEST(LidarSim, UnusableSettingsAreRejected) {
   s = LidarSimSettings{};
   s.range_noise_sigma = std::nan("");
   EXPECT_THROW(LidarSim(s, 1), std::invalid_argument);
+}
+
+// robot.launch publishes the walker's mounts as literal static transforms (a launch file cannot
+// compute them); they must be where the simulated LiDARs are, on the default footprint's
+// corners, or a simulated run and the robot would see different walkers.
+TEST(LidarSim, RobotLaunchMountsAreTheFootprintCorners) {
+  const std::string launch = std::string(IWANDER_WORLDS_DIR) + "/../../launch/robot.launch";
+  std::ifstream in(launch);
+  ASSERT_TRUE(in.good()) << launch;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& [frame, settings] :
+       {std::pair<std::string, LidarSimSettings>{"lidar_front_right_frame",
+                                                 iwander_cbmpc::sim::frontRightLidar()},
+        {"lidar_rear_left_frame", iwander_cbmpc::sim::rearLeftLidar()}}) {
+    // args="x y z yaw pitch roll $(arg base_frame) $(arg <frame>)"
+    const std::regex mount("args=\"([-0-9.]+) ([-0-9.]+) ([-0-9.]+) ([-0-9.]+) 0 0 "
+                           "\\$\\(arg base_frame\\) \\$\\(arg " + frame + "\\)\"");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(text, m, mount)) << frame << " mount not found in " << launch;
+    EXPECT_NEAR(std::stod(m[1]), settings.mount.x, 1e-9) << frame;
+    EXPECT_NEAR(std::stod(m[2]), settings.mount.y, 1e-9) << frame;
+    EXPECT_NEAR(std::stod(m[3]), settings.mount.z, 1e-9) << frame;
+    EXPECT_NEAR(std::stod(m[4]), settings.mount.yaw, 1e-7) << frame;  // 8 digits in the file
+  }
+}
+
+TEST(LidarSim, MountsFollowTheFootprint) {
+  iwander_cbmpc::FootprintSettings footprint;
+  footprint.half_length = 0.6;
+  footprint.half_width = 0.35;
+  const auto front = iwander_cbmpc::sim::frontRightLidar(footprint).mount;
+  const auto rear = iwander_cbmpc::sim::rearLeftLidar(footprint).mount;
+  EXPECT_DOUBLE_EQ(front.x, 0.6);
+  EXPECT_DOUBLE_EQ(front.y, -0.35);
+  EXPECT_DOUBLE_EQ(rear.x, -0.6);
+  EXPECT_DOUBLE_EQ(rear.y, 0.35);
+  EXPECT_DOUBLE_EQ(front.z, iwander_cbmpc::sim::kLidarMountHeight);
 }

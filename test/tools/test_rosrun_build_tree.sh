@@ -44,3 +44,16 @@ case "$status:$err" in
   "1:"*"~user must be blindfolded or sighted, got 'nonsense'"*) echo "bad parameter: exit 1, $err" ;;
   *) echo "simulator with ~user nonsense: exit $status, stderr '$err'" >&2; exit 1 ;;
 esac
+# A typo and a wrong type are refused too, by name (parameter_table.h), not silently defaulted.
+for case in "_speedup:=2|~speedup: unknown parameter" "_timeout_s:=soon|~timeout_s: expected a number" \
+            "_footprint/half_width:=-0.4|~footprint.half_width: is -0.4"; do
+  arg="${case%%|*}"; expected="${case#*|}"
+  rosparam delete /cbmpc_simulator > /dev/null 2>&1 || true
+  status=0
+  err="$(rosrun iwander_cbmpc cbmpc_simulator_node _world:="$root/config/worlds/ab_front.yaml" \
+    "$arg" 2>&1 > /dev/null)" || status=$?
+  case "$status:$err" in
+    "1:"*"$expected"*) echo "simulator $arg: exit 1, $expected" ;;
+    *) echo "simulator with $arg: exit $status, stderr '$err'" >&2; exit 1 ;;
+  esac
+done

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <random>
 
+#include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/perception/scan_fusion.h"
 #include "iwander_cbmpc/sim/world.h"
 
@@ -22,8 +23,9 @@ namespace iwander_cbmpc {
 namespace sim {
 
 struct LidarSimSettings {
-  /// Sensor frame in the base frame [m, m, m, rad]. Default: the paper's front-right mount.
-  perception::MountPose mount{0.45, -0.40, 0.30, -1.5707963267948966};
+  /// Sensor frame in the base frame [m, m, m, rad]; frontRightLidar() and rearLeftLidar() put
+  /// it on a corner of the footprint.
+  perception::MountPose mount;
   double angle_min = -1.5707963267948966;  ///< first beam [rad], sensor frame (-90 deg)
   double angle_max = 3.141592653589793;    ///< last beam [rad] (+180 deg): 270 deg field
   double angle_increment = 0.004363323129985824;  ///< 0.25 deg [rad]: 1081 beams
@@ -52,8 +54,12 @@ struct LegModel {
 };
 
 /// The paper's two mounts (front-right, rear-left), with the default scan parameters.
-LidarSimSettings frontRightLidar();
-LidarSimSettings rearLeftLidar();
+/// Height of the paper's LiDARs' scan plane above the floor [m].
+constexpr double kLidarMountHeight = 0.30;
+/// The paper's mounts: on the front-right corner (a, -b) yawed -90 deg and on the rear-left
+/// corner (-a, b) yawed +90 deg, so that each 270 deg field looks away from the frame.
+LidarSimSettings frontRightLidar(const FootprintSettings& footprint = FootprintSettings());
+LidarSimSettings rearLeftLidar(const FootprintSettings& footprint = FootprintSettings());
 
 class LidarSim {
  public:
