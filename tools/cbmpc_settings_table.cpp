@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "command_line.h"
+#include "iwander_cbmpc/core/input_watchdog.h"
 #include "iwander_cbmpc/core/settings_fields.h"
 
 namespace {
@@ -24,7 +25,7 @@ using iwander_cbmpc::FieldType;
 
 constexpr const char* kUsage =
     "usage: cbmpc_settings_table --markdown | --yaml | --yaml-uncommented\n"
-    "Prints the core settings' field table (include/iwander_cbmpc/core/settings_fields.h) as\n"
+    "Prints the settings' field tables (core, baseline/*, watchdog/*) (include/iwander_cbmpc/core/settings_fields.h) as\n"
     "the README's markdown table, the commented YAML of config/cbmpc_controller.yaml, or every\n"
     "setting at its default as a ROS parameter file.\n";
 
@@ -37,7 +38,8 @@ std::string yamlNumber(double v) {
   return e == std::string::npos ? s + ".0" : s.substr(0, e) + ".0" + s.substr(e);
 }
 
-std::string yamlValue(const iwander_cbmpc::SettingsField<CbmpcSettings>& f, const CbmpcSettings& s) {
+template <typename Settings>
+std::string yamlValue(const iwander_cbmpc::SettingsField<Settings>& f, const Settings& s) {
   std::string text;
   for (int i = 0; i < f.spec.size; ++i) {
     const double v = f.get(s, i);
@@ -59,22 +61,34 @@ std::string member(const FieldSpec& spec) {
 
 std::string unitText(const FieldSpec& spec) { return spec.unit[0] ? spec.unit : "-"; }
 
-void printYaml(bool commented) {
-  const CbmpcSettings defaults;
+// One table as YAML: `group` names the section for tables whose keys have no group of their own
+// (the watchdog's "scan_timeout_s" under "watchdog:"); "" takes it from each key.
+template <typename Settings>
+void printYamlTable(const std::vector<iwander_cbmpc::SettingsField<Settings>>& table,
+                    const std::string& section, bool commented) {
+  const Settings defaults{};
   const char* hash = commented ? "# " : "";
   std::string current;
-  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
-    if (group(f.spec) != current) {
-      current = group(f.spec);
+  for (const auto& f : table) {
+    const std::string g = section.empty() ? group(f.spec) : section;
+    if (g != current) {
+      current = g;
       std::printf("%s%s:\n", hash, current.c_str());
     }
-    const std::string line = "  " + member(f.spec) + ": " + yamlValue(f, defaults);
+    const std::string name = section.empty() ? member(f.spec) : std::string(f.spec.key);
+    const std::string line = "  " + name + ": " + yamlValue(f, defaults);
     std::string about;
     if (std::strcmp(f.spec.symbol, "-") != 0) about += std::string(f.spec.symbol) + " ";
     if (f.spec.unit[0] != '\0') about += std::string("[") + f.spec.unit + "] ";
     about += iwander_cbmpc::rangeText(f.spec) + " (" + f.spec.source + "): " + f.spec.doc;
     std::printf("%s%-38s # %s\n", hash, line.c_str(), about.c_str());
   }
+}
+
+void printYaml(bool commented) {
+  printYamlTable(iwander_cbmpc::cbmpcSettingsFields(), "", commented);
+  printYamlTable(iwander_cbmpc::variableAdmittanceSettingsFields(), "baseline", commented);
+  printYamlTable(iwander_cbmpc::watchdogSettingsFields(), "watchdog", commented);
 }
 
 // A markdown table cell: a '|' of the text must not end the cell.
@@ -87,20 +101,29 @@ std::string cell(const std::string& text) {
   return out;
 }
 
-void printMarkdown() {
-  const CbmpcSettings defaults;
-  std::printf("| key | default | unit | range | symbol | source | what it is |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  for (const auto& f : iwander_cbmpc::cbmpcSettingsFields()) {
+template <typename Settings>
+void printMarkdownRows(const std::vector<iwander_cbmpc::SettingsField<Settings>>& table,
+                       const std::string& prefix) {
+  const Settings defaults{};
+  for (const auto& f : table) {
     std::string value;
     for (int i = 0; i < f.spec.size; ++i) {
       value += (i == 0 ? "" : ", ") + iwander_cbmpc::valueText(f.spec, f.get(defaults, i));
     }
     if (f.spec.size > 1) value = "(" + value + ")";
-    std::printf("| `%s` | %s | %s | %s | %s | %s | %s |\n", f.spec.key, cell(value).c_str(),
-                unitText(f.spec).c_str(), cell(iwander_cbmpc::rangeText(f.spec)).c_str(),
-                f.spec.symbol, f.spec.source, cell(f.spec.doc).c_str());
+    std::printf("| `%s%s` | %s | %s | %s | %s | %s | %s |\n", prefix.c_str(), f.spec.key,
+                cell(value).c_str(), unitText(f.spec).c_str(),
+                cell(iwander_cbmpc::rangeText(f.spec)).c_str(), f.spec.symbol, f.spec.source,
+                cell(f.spec.doc).c_str());
   }
+}
+
+void printMarkdown() {
+  std::printf("| key | default | unit | range | symbol | source | what it is |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  printMarkdownRows(iwander_cbmpc::cbmpcSettingsFields(), "");
+  printMarkdownRows(iwander_cbmpc::variableAdmittanceSettingsFields(), "baseline/");
+  printMarkdownRows(iwander_cbmpc::watchdogSettingsFields(), "watchdog/");
 }
 
 }  // namespace

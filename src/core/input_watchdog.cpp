@@ -33,25 +33,34 @@ const char* toString(SafetyAction action) {
   return "unknown";
 }
 
+const std::vector<SettingsField<WatchdogSettings>>& watchdogSettingsFields() {
+  using S = WatchdogSettings;
+  static const std::vector<SettingsField<S>> table = {
+      {positiveField("scan_timeout_s", 1, "s", "-", "not in paper",
+                     "a scan older than this (receipt or stamp) is stale"),
+       IWANDER_FIELD_SCALAR(S, scan_timeout_s)},
+      {positiveField("wrench_timeout_s", 1, "s", "-", "not in paper",
+                     "a wrench older than this (receipt or stamp) is stale: brake"),
+       IWANDER_FIELD_SCALAR(S, wrench_timeout_s)},
+      {nonNegativeField("future_tolerance_s", 1, "s", "-", "not in paper",
+                        "a stamp further ahead of the clock than this brakes"),
+       IWANDER_FIELD_SCALAR(S, future_tolerance_s)},
+      {realField("min_valid_beam_fraction", 1, "", 0.0, true, 1.0, false, "-", "not in paper",
+                 "a scan with fewer REP 117 measurements leaves its LiDAR blind"),
+       IWANDER_FIELD_SCALAR(S, min_valid_beam_fraction)},
+      {positiveField("max_plausible_force", 1, "N", "-", "not in paper",
+                     "a larger planar force (a fall, a fault) brakes"),
+       IWANDER_FIELD_SCALAR(S, max_plausible_force)},
+      {positiveField("max_plausible_torque", 1, "N m", "-", "not in paper",
+                     "a larger torque brakes"),
+       IWANDER_FIELD_SCALAR(S, max_plausible_torque)},
+  };
+  return table;
+}
+
 std::vector<SettingsViolation> WatchdogSettings::validate() const {
   std::vector<SettingsViolation> out;
-  const auto positive = [&](const char* key, double v) {
-    if (!(std::isfinite(v) && v > 0.0)) out.push_back({key, "must be finite and > 0 [s]"});
-  };
-  positive("scan_timeout_s", scan_timeout_s);
-  positive("wrench_timeout_s", wrench_timeout_s);
-  if (!(std::isfinite(future_tolerance_s) && future_tolerance_s >= 0.0)) {
-    out.push_back({"future_tolerance_s", "must be finite and >= 0 [s]"});
-  }
-  if (!(min_valid_beam_fraction > 0.0 && min_valid_beam_fraction <= 1.0)) {
-    out.push_back({"min_valid_beam_fraction", "must be in (0, 1]"});
-  }
-  if (!(std::isfinite(max_plausible_force) && max_plausible_force > 0.0)) {
-    out.push_back({"max_plausible_force", "must be finite and > 0 [N]"});
-  }
-  if (!(std::isfinite(max_plausible_torque) && max_plausible_torque > 0.0)) {
-    out.push_back({"max_plausible_torque", "must be finite and > 0 [N m]"});
-  }
+  checkFields(watchdogSettingsFields(), *this, out);
   return out;
 }
 

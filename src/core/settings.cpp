@@ -85,10 +85,7 @@ std::vector<SettingsViolation> validate(const VariableAdmittanceSettings& s) {
   std::vector<SettingsViolation> out;
   Checker c(out);
   checkAdmittance(c, "admittance.", s.admittance);
-  c.nonNegative("max_extra_damping", s.max_extra_damping, "[N s/m]");
-  c.nonNegative("saturation_distance", s.saturation_distance, "[m]");
-  c.positive("activation_distance", s.activation_distance, "[m]");
-  c.nonNegative("obstacle_cluster_gap", s.obstacle_cluster_gap, "[m]");
+  checkFields(variableAdmittanceSettingsFields(), s, out);  // settings_fields.cpp
   if (std::isfinite(s.activation_distance) && std::isfinite(s.saturation_distance) &&
       !(s.activation_distance > s.saturation_distance)) {
     c.add("activation_distance", s.activation_distance, "must exceed saturation_distance");

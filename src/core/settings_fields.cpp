@@ -10,46 +10,11 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const double kQuarterTurn = std::atan(1.0);  // pi/4
 
-// Accessors of one member of CbmpcSettings (a scalar, a triple, an enum).
-#define IWANDER_SCALAR(member)                                                       \
-  [](const CbmpcSettings& s, int) { return static_cast<double>(s.member); },         \
-      [](CbmpcSettings& s, int, double v) { s.member = static_cast<decltype(s.member)>(v); }
-#define IWANDER_TRIPLE(member)                                         \
-  [](const CbmpcSettings& s, int i) { return s.member[i]; },           \
-      [](CbmpcSettings& s, int i, double v) { s.member[i] = v; }
-#define IWANDER_ENUM(member)                                                              \
-  [](const CbmpcSettings& s, int) { return static_cast<double>(static_cast<int>(s.member)); }, \
-      [](CbmpcSettings& s, int, double v) {                                               \
-        s.member = static_cast<decltype(s.member)>(static_cast<int>(v));                  \
-      }
+#define IWANDER_SCALAR(member) IWANDER_FIELD_SCALAR(CbmpcSettings, member)
+#define IWANDER_TRIPLE(member) IWANDER_FIELD_TRIPLE(CbmpcSettings, member)
+#define IWANDER_ENUM(member) IWANDER_FIELD_ENUM(CbmpcSettings, member)
 
 using Field = SettingsField<CbmpcSettings>;
-
-FieldSpec real(const char* key, int size, const char* unit, double lower, bool lower_open,
-               double upper, bool upper_open, const char* symbol, const char* source,
-               const char* doc) {
-  return {key, FieldType::kReal, size, unit, lower, upper, lower_open, upper_open, {}, symbol,
-          source, doc};
-}
-FieldSpec positive(const char* key, int size, const char* unit, const char* symbol,
-                   const char* source, const char* doc) {
-  return real(key, size, unit, 0.0, true, kInf, true, symbol, source, doc);
-}
-FieldSpec nonNegative(const char* key, int size, const char* unit, const char* symbol,
-                      const char* source, const char* doc) {
-  return real(key, size, unit, 0.0, false, kInf, true, symbol, source, doc);
-}
-FieldSpec integer(const char* key, int lower, int upper, const char* unit, const char* symbol,
-                  const char* source, const char* doc) {
-  return {key, FieldType::kInteger, 1, unit, static_cast<double>(lower), static_cast<double>(upper),
-          false, false, {}, symbol, source, doc};
-}
-FieldSpec choice(const char* key, std::vector<const char*> names, const char* source,
-                 const char* doc) {
-  const double last = static_cast<double>(names.size()) - 1.0;
-  return {key, FieldType::kChoice, 1, "", 0.0, last, false, false, std::move(names), "-",
-          source, doc};
-}
 
 std::vector<Field> makeTable() {
   const std::vector<const char*> row_faces = {toString(RowFace::kLargestValue),
@@ -57,99 +22,99 @@ std::vector<Field> makeTable() {
   const std::vector<const char*> penalties = {toString(InputPenalty::kAbsolute),
                                               toString(InputPenalty::kReferenceDeviation)};
   return {
-      {positive("admittance.mass", 3, "kg, kg, kg m^2", "M_adm", "Table II",
+      {positiveField("admittance.mass", 3, "kg, kg, kg m^2", "M_adm", "Table II",
                 "admittance model's mass (Eq. 1)"),
        IWANDER_TRIPLE(admittance.mass)},
-      {positive("admittance.damping", 3, "N s/m, N s/m, N m s/rad", "D_adm", "Table II",
+      {positiveField("admittance.damping", 3, "N s/m, N s/m, N m s/rad", "D_adm", "Table II",
                 "admittance model's damping (Eq. 1): the walker cruises at F / D"),
        IWANDER_TRIPLE(admittance.damping)},
-      {positive("footprint.half_length", 1, "m", "a = L/2", "Sec. II",
+      {positiveField("footprint.half_length", 1, "m", "a = L/2", "Sec. II",
                 "footprint half length along body x"),
        IWANDER_SCALAR(footprint.half_length)},
-      {positive("footprint.half_width", 1, "m", "b = W/2", "Sec. II",
+      {positiveField("footprint.half_width", 1, "m", "b = W/2", "Sec. II",
                 "footprint half width along body y"),
        IWANDER_SCALAR(footprint.half_width)},
-      {integer("ocp.horizon_steps", 2, 200, "steps", "N_c", "Table II", "prediction horizon"),
+      {integerField("ocp.horizon_steps", 2, 200, "steps", "N_c", "Table II", "prediction horizon"),
        IWANDER_SCALAR(ocp.horizon_steps)},
-      {positive("ocp.step_s", 1, "s", "T", "Table II", "step of the horizon and control period"),
+      {positiveField("ocp.step_s", 1, "s", "T", "Table II", "step of the horizon and control period"),
        IWANDER_SCALAR(ocp.step_s)},
-      {positive("ocp.weight_tracking", 3, "", "Q", "Table II",
+      {positiveField("ocp.weight_tracking", 3, "", "Q", "Table II",
                 "weight of the pose error to the admittance reference"),
        IWANDER_TRIPLE(ocp.weight_tracking)},
-      {positive("ocp.weight_effort", 3, "", "R", "Table II",
+      {positiveField("ocp.weight_effort", 3, "", "R", "Table II",
                 "weight of the effort term (see ocp.effort_term)"),
        IWANDER_TRIPLE(ocp.weight_effort)},
-      {nonNegative("ocp.weight_jerk", 3, "", "K", "Table II",
+      {nonNegativeField("ocp.weight_jerk", 3, "", "K", "Table II",
                    "weight of the jerk term (see ocp.jerk_term)"),
        IWANDER_TRIPLE(ocp.weight_jerk)},
-      {positive("ocp.cbf_rate", 1, "1/s", "gamma", "Table II",
+      {positiveField("ocp.cbf_rate", 1, "1/s", "gamma", "Table II",
                 "CBF decay rate (typical 0.2 .. 1.5)"),
        IWANDER_SCALAR(ocp.cbf_rate)},
-      {positive("ocp.input_limit", 3, "m/s, m/s, rad/s", "u_max", "not in paper",
+      {positiveField("ocp.input_limit", 3, "m/s, m/s, rad/s", "u_max", "not in paper",
                 "drive limits |u|, as the solver benchmark's u_max"),
        IWANDER_TRIPLE(ocp.input_limit)},
-      {nonNegative("ocp.slack_weight_linear", 1, "", "rho_1", "not in paper",
+      {nonNegativeField("ocp.slack_weight_linear", 1, "", "rho_1", "not in paper",
                    "linear slack penalty per step"),
        IWANDER_SCALAR(ocp.slack_weight_linear)},
-      {positive("ocp.slack_weight_quadratic", 1, "", "rho_2", "not in paper",
+      {positiveField("ocp.slack_weight_quadratic", 1, "", "rho_2", "not in paper",
                 "quadratic slack penalty per step"),
        IWANDER_SCALAR(ocp.slack_weight_quadratic)},
-      {integer("ocp.max_obstacles", 0, 1000, "points", "N_obs", "Sec. II-A",
+      {integerField("ocp.max_obstacles", 0, 1000, "points", "N_obs", "Sec. II-A",
                "obstacle points entering the OCP"),
        IWANDER_SCALAR(ocp.max_obstacles)},
-      {nonNegative("ocp.safety_margin", 1, "m", "-", "not in paper",
+      {nonNegativeField("ocp.safety_margin", 1, "m", "-", "not in paper",
                    "distance step() keeps from every point: floor min(h_0, margin)"),
        IWANDER_SCALAR(ocp.safety_margin)},
-      {choice("ocp.row_face", row_faces, "not in paper",
+      {choiceField("ocp.row_face", row_faces, "not in paper",
               "face a CBF row imposes beyond a footprint corner in step()"),
        IWANDER_ENUM(ocp.row_face)},
-      {nonNegative("ocp.corner_face_margin", 1, "m", "-", "not in paper",
+      {nonNegativeField("ocp.corner_face_margin", 1, "m", "-", "not in paper",
                    "with largest_row, the smaller face must separate by floor + this"),
        IWANDER_SCALAR(ocp.corner_face_margin)},
-      {real("ocp.near_end_beam_angle", 1, "rad", 0.0, false, kQuarterTurn, false, "-",
+      {realField("ocp.near_end_beam_angle", 1, "rad", 0.0, false, kQuarterTurn, false, "-",
             "not in paper",
             "a too-close near end beyond a corner takes either face on a beam this far from both"),
        IWANDER_SCALAR(ocp.near_end_beam_angle)},
-      {choice("ocp.effort_term", penalties, "Eq. 3 read two ways",
+      {choiceField("ocp.effort_term", penalties, "Eq. 3 read two ways",
               "what R penalises in step(): u, or u - u_ref (transparent in free space)"),
        IWANDER_ENUM(ocp.effort_term)},
-      {choice("ocp.jerk_term", penalties, "Eq. 3 read two ways",
+      {choiceField("ocp.jerk_term", penalties, "Eq. 3 read two ways",
               "what K penalises in step(): d2u/dt2, or that of u - u_ref"),
        IWANDER_ENUM(ocp.jerk_term)},
-      {real("ocp.yaw_band", 1, "rad/s", -kInf, true, kInf, true, "-", "not in paper",
+      {realField("ocp.yaw_band", 1, "rad/s", -kInf, true, kInf, true, "-", "not in paper",
             "planned yaw rates lie between 0 and the reference's, widened by this; < 0: off"),
        IWANDER_SCALAR(ocp.yaw_band)},
-      {positive("solver.inner_constraint_tolerance", 1, "m/s", "-", "not in paper",
+      {positiveField("solver.inner_constraint_tolerance", 1, "m/s", "-", "not in paper",
                 "NLopt's tolerance on each inner row"),
        IWANDER_SCALAR(solver.inner_constraint_tolerance)},
-      {real("solver.constraint_backoff", 1, "m/s", 0.0, false, 0.1, false, "-", "not in paper",
+      {realField("solver.constraint_backoff", 1, "m/s", 0.0, false, 0.1, false, "-", "not in paper",
             "SLSQP imposes each CBF row >= this"),
        IWANDER_SCALAR(solver.constraint_backoff)},
-      {positive("solver.feasibility_tolerance", 1, "m/s", "-", "not in paper",
+      {positiveField("solver.feasibility_tolerance", 1, "m/s", "-", "not in paper",
                 "the plan must keep every exact row to this plus its slack"),
        IWANDER_SCALAR(solver.feasibility_tolerance)},
-      {positive("solver.relative_cost_tolerance", 1, "", "-", "not in paper",
+      {positiveField("solver.relative_cost_tolerance", 1, "", "-", "not in paper",
                 "SLSQP's ftol_rel per inner solve"),
        IWANDER_SCALAR(solver.relative_cost_tolerance)},
-      {integer("solver.max_inner_iterations", 1, 100000, "", "-", "not in paper",
+      {integerField("solver.max_inner_iterations", 1, 100000, "", "-", "not in paper",
                "SLSQP evaluations per inner solve"),
        IWANDER_SCALAR(solver.max_inner_iterations)},
-      {integer("solver.max_outer_iterations", 1, 1000, "", "-", "not in paper",
+      {integerField("solver.max_outer_iterations", 1, 1000, "", "-", "not in paper",
                "working-set updates per step"),
        IWANDER_SCALAR(solver.max_outer_iterations)},
-      {positive("solver.max_solve_time_s", 1, "s", "-", "not in paper",
+      {positiveField("solver.max_solve_time_s", 1, "s", "-", "not in paper",
                 "wall-clock budget of one step"),
        IWANDER_SCALAR(solver.max_solve_time_s)},
-      {nonNegative("solver.working_set_margin", 1, "m/s", "-", "not in paper",
+      {nonNegativeField("solver.working_set_margin", 1, "m/s", "-", "not in paper",
                    "rows below this at the warm start enter the first working set"),
        IWANDER_SCALAR(solver.working_set_margin)},
-      {real("solver.bound_activation_ratio", 1, "", 0.0, true, 1.0, false, "-", "not in paper",
+      {realField("solver.bound_activation_ratio", 1, "", 0.0, true, 1.0, false, "-", "not in paper",
             "an input bound enters the working set above this fraction of the limit"),
        IWANDER_SCALAR(solver.bound_activation_ratio)},
-      {positive("braking.deceleration", 3, "m/s^2, m/s^2, rad/s^2", "-", "not in paper",
+      {positiveField("braking.deceleration", 3, "m/s^2, m/s^2, rad/s^2", "-", "not in paper",
                 "braking profile's deceleration limit"),
        IWANDER_TRIPLE(braking.deceleration)},
-      {positive("braking.jerk", 3, "m/s^3, m/s^3, rad/s^3", "-", "not in paper",
+      {positiveField("braking.jerk", 3, "m/s^3, m/s^3, rad/s^3", "-", "not in paper",
                 "braking profile's jerk limit"),
        IWANDER_TRIPLE(braking.jerk)},
   };
@@ -160,7 +125,56 @@ std::vector<Field> makeTable() {
 #undef IWANDER_ENUM
 
 
+std::vector<SettingsField<VariableAdmittanceSettings>> makeBaselineTable() {
+  using S = VariableAdmittanceSettings;
+  return {
+      {nonNegativeField("max_extra_damping", 1, "N s/m", "D_max", "Table II",
+                        "extra damping near obstacles at full strength"),
+       IWANDER_FIELD_SCALAR(S, max_extra_damping)},
+      {positiveField("activation_distance", 1, "m", "d_0", "Table II",
+                     "no extra damping beyond this distance"),
+       IWANDER_FIELD_SCALAR(S, activation_distance)},
+      {nonNegativeField("saturation_distance", 1, "m", "d_min", "Table II",
+                        "full extra damping inside this distance"),
+       IWANDER_FIELD_SCALAR(S, saturation_distance)},
+      {nonNegativeField("obstacle_cluster_gap", 1, "m", "-", "not in paper",
+                        "points closer than this are one obstacle, one damping term"),
+       IWANDER_FIELD_SCALAR(S, obstacle_cluster_gap)},
+  };
+}
+
 }  // namespace
+
+FieldSpec realField(const char* key, int size, const char* unit, double lower, bool lower_open,
+               double upper, bool upper_open, const char* symbol, const char* source,
+               const char* doc) {
+  return {key, FieldType::kReal, size, unit, lower, upper, lower_open, upper_open, {}, symbol,
+          source, doc};
+}
+FieldSpec positiveField(const char* key, int size, const char* unit, const char* symbol,
+                   const char* source, const char* doc) {
+  return realField(key, size, unit, 0.0, true, kInf, true, symbol, source, doc);
+}
+FieldSpec nonNegativeField(const char* key, int size, const char* unit, const char* symbol,
+                      const char* source, const char* doc) {
+  return realField(key, size, unit, 0.0, false, kInf, true, symbol, source, doc);
+}
+FieldSpec integerField(const char* key, int lower, int upper, const char* unit, const char* symbol,
+                  const char* source, const char* doc) {
+  return {key, FieldType::kInteger, 1, unit, static_cast<double>(lower), static_cast<double>(upper),
+          false, false, {}, symbol, source, doc};
+}
+FieldSpec choiceField(const char* key, std::vector<const char*> names, const char* source,
+                 const char* doc) {
+  const double last = static_cast<double>(names.size()) - 1.0;
+  return {key, FieldType::kChoice, 1, "", 0.0, last, false, false, std::move(names), "-",
+          source, doc};
+}
+
+const std::vector<SettingsField<VariableAdmittanceSettings>>& variableAdmittanceSettingsFields() {
+  static const auto table = makeBaselineTable();
+  return table;
+}
 
 // Shortest text that reads back as the same double ("0.1", "1e-08", "20").
 std::string numberText(double v) {

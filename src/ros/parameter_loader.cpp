@@ -33,16 +33,20 @@ Entry stringEntry(const std::string& key, Get get) {
   return stringParameter<NodeConfig>(key, get);
 }
 
-// A row of the core's field table (settings_fields.h) as a parameter: "ocp.step_s" is
-// ~ocp/step_s; a triple is a list of 3 numbers, a choice its name.
-Entry cbmpcEntry(const SettingsField<CbmpcSettings>& field) {
-  std::string key = field.spec.key;
+// A row of a field table (core/settings_fields.h) as a parameter below `prefix`: "ocp.step_s"
+// is ~ocp/step_s; a triple is a list of 3 numbers, a choice its name. `part` reaches the
+// struct the table describes inside NodeConfig.
+template <typename Settings>
+Entry tableEntry(const SettingsField<Settings>& field, const std::string& prefix,
+                 Settings& (*part)(NodeConfig&)) {
+  std::string key = prefix + field.spec.key;
   std::replace(key.begin(), key.end(), '.', '/');
   const FieldSpec& spec = field.spec;
   const auto get = field.get;
   const auto set = field.set;
   return {key,
-          [spec, set](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+          [spec, set, part](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
+            Settings& s = part(c);
             if (spec.type == FieldType::kChoice) {
               const int index = v.getType() == XmlRpcValue::TypeString
                                     ? choiceIndex(spec, static_cast<std::string>(XmlRpcValue(v)))
@@ -51,18 +55,18 @@ Entry cbmpcEntry(const SettingsField<CbmpcSettings>& field) {
                 why = "expected one of: " + rangeText(spec);
                 return false;
               }
-              set(c.cbmpc, 0, index);
+              set(s, 0, index);
               return true;
             }
             const auto component = [&](const XmlRpcValue& x, int i) {
               if (spec.type == FieldType::kInteger) {
                 if (x.getType() != XmlRpcValue::TypeInt) return false;
-                set(c.cbmpc, i, static_cast<int>(XmlRpcValue(x)));
+                set(s, i, static_cast<int>(XmlRpcValue(x)));
                 return true;
               }
               double value = 0.0;
               if (!asDouble(x, value)) return false;
-              set(c.cbmpc, i, value);
+              set(s, i, value);
               return true;
             };
             const char* kind = spec.type == FieldType::kInteger ? "an integer" : "a number";
@@ -75,10 +79,11 @@ Entry cbmpcEntry(const SettingsField<CbmpcSettings>& field) {
             if (!ok) why = "expected a list of " + std::to_string(spec.size) + " numbers";
             return ok;
           },
-          [spec, get](const NodeConfig& c) {
+          [spec, get, part](const NodeConfig& c) {
+            const Settings& s = part(const_cast<NodeConfig&>(c));
             std::string text;
             for (int i = 0; i < spec.size; ++i) {
-              text += (i == 0 ? "" : ", ") + valueText(spec, get(c.cbmpc, i));
+              text += (i == 0 ? "" : ", ") + valueText(spec, get(s, i));
             }
             return spec.size == 1 ? text : "[" + text + "]";
           }};
@@ -88,7 +93,20 @@ std::vector<Entry> nodeEntries();
 
 std::vector<Entry> table() {
   std::vector<Entry> entries = nodeEntries();
-  for (const auto& field : cbmpcSettingsFields()) entries.push_back(cbmpcEntry(field));
+  for (const auto& field : cbmpcSettingsFields()) {
+    entries.push_back(tableEntry(field, "", +[](NodeConfig& c) -> CbmpcSettings& { return c.cbmpc; }));
+  }
+  for (const auto& field : variableAdmittanceSettingsFields()) {
+    entries.push_back(tableEntry(
+        field, "baseline/", +[](NodeConfig& c) -> VariableAdmittanceSettings& {
+      return c.admittance_baseline;
+    }));
+  }
+  for (const auto& field : watchdogSettingsFields()) {
+    entries.push_back(tableEntry(field, "watchdog/", +[](NodeConfig& c) -> WatchdogSettings& {
+      return c.watchdog;
+    }));
+  }
   return entries;
 }
 
@@ -104,14 +122,6 @@ std::vector<Entry> nodeEntries() {
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[0]; }),
       stringEntry("lidar_rear_left_frame",
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[1]; }),
-      doubleEntry("baseline/max_extra_damping",
-                  [](NodeConfig& c) -> double& { return c.admittance_baseline.max_extra_damping; }),
-      doubleEntry("baseline/activation_distance",
-                  [](NodeConfig& c) -> double& { return c.admittance_baseline.activation_distance; }),
-      doubleEntry("baseline/saturation_distance",
-                  [](NodeConfig& c) -> double& { return c.admittance_baseline.saturation_distance; }),
-      doubleEntry("baseline/obstacle_cluster_gap",
-                  [](NodeConfig& c) -> double& { return c.admittance_baseline.obstacle_cluster_gap; }),
       doubleEntry("fusion/voxel_size", [](NodeConfig& c) -> double& { return c.fusion.voxel_size; }),
       doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
       intEntry("fusion/points_per_side",
@@ -145,18 +155,6 @@ std::vector<Entry> nodeEntries() {
          os << "[" << b.min.x() << ", " << b.min.y() << ", " << b.max.x() << ", " << b.max.y() << "]";
          return os.str();
        }},
-      doubleEntry("watchdog/scan_timeout_s",
-                  [](NodeConfig& c) -> double& { return c.watchdog.scan_timeout_s; }),
-      doubleEntry("watchdog/wrench_timeout_s",
-                  [](NodeConfig& c) -> double& { return c.watchdog.wrench_timeout_s; }),
-      doubleEntry("watchdog/future_tolerance_s",
-                  [](NodeConfig& c) -> double& { return c.watchdog.future_tolerance_s; }),
-      doubleEntry("watchdog/min_valid_beam_fraction",
-                  [](NodeConfig& c) -> double& { return c.watchdog.min_valid_beam_fraction; }),
-      doubleEntry("watchdog/max_plausible_force",
-                  [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_force; }),
-      doubleEntry("watchdog/max_plausible_torque",
-                  [](NodeConfig& c) -> double& { return c.watchdog.max_plausible_torque; }),
       doubleEntry("supervisor/deadline_s",
                   [](NodeConfig& c) -> double& { return c.supervisor.deadline_s; }),
       intEntry("supervisor/max_shifted_plan_periods",

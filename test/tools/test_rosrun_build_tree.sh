@@ -48,10 +48,11 @@ esac
 for case in "_speedup:=2|~speedup: unknown parameter" "_timeout_s:=soon|~timeout_s: expected a number" \
             "_footprint/half_width:=-0.4|~footprint.half_width: is -0.4"; do
   arg="${case%%|*}"; expected="${case#*|}"
-  rosparam delete /cbmpc_simulator > /dev/null 2>&1 || true
+  # Each run under its own name: rosrun's _key:= parameters stay on the master after it exits.
+  run=$((${run:-0} + 1))
   status=0
-  err="$(rosrun iwander_cbmpc cbmpc_simulator_node _world:="$root/config/worlds/ab_front.yaml" \
-    "$arg" 2>&1 > /dev/null)" || status=$?
+  err="$(rosrun iwander_cbmpc cbmpc_simulator_node __name:=bad_parameter_$run \
+    _world:="$root/config/worlds/ab_front.yaml" "$arg" 2>&1 > /dev/null)" || status=$?
   case "$status:$err" in
     "1:"*"$expected"*) echo "simulator $arg: exit 1, $expected" ;;
     *) echo "simulator with $arg: exit $status, stderr '$err'" >&2; exit 1 ;;

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 #include "iwander_cbmpc/core/types.h"
 
 namespace iwander_cbmpc {
@@ -53,8 +54,13 @@ struct WatchdogSettings {
   double max_plausible_force = 200.0;
   double max_plausible_torque = 40.0;
 
+  /// The ranges of watchdogSettingsFields().
   std::vector<SettingsViolation> validate() const;
 };
+
+/// The field table of WatchdogSettings (core/settings_fields.h), keys as the node's watchdog/*
+/// parameters without the prefix.
+const std::vector<SettingsField<WatchdogSettings>>& watchdogSettingsFields();
 
 enum class SafetyAction { kNormal, kDegrade, kBrake, kStop };
 const char* toString(SafetyAction action);

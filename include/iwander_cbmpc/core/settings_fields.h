@@ -47,10 +47,41 @@ struct SettingsField {
   void (*set)(Settings&, int component, double value);
 };
 
+/// Accessors of a member of a settings struct for a table row: a scalar (double, int or an enum
+/// with int values) or a triple (Eigen::Vector3d).
+#define IWANDER_FIELD_SCALAR(Settings, member)                                          \
+  [](const Settings& s, int) { return static_cast<double>(s.member); },                 \
+      [](Settings& s, int, double v) { s.member = static_cast<decltype(s.member)>(v); }
+#define IWANDER_FIELD_ENUM(Settings, member)                                                 \
+  [](const Settings& s, int) { return static_cast<double>(static_cast<int>(s.member)); },    \
+      [](Settings& s, int, double v) {                                                       \
+        s.member = static_cast<decltype(s.member)>(static_cast<int>(v));                     \
+      }
+#define IWANDER_FIELD_TRIPLE(Settings, member)                  \
+  [](const Settings& s, int i) { return s.member[i]; },         \
+      [](Settings& s, int i, double v) { s.member[i] = v; }
+
+/// Row specs for the common kinds of setting.
+FieldSpec realField(const char* key, int size, const char* unit, double lower, bool lower_open,
+                    double upper, bool upper_open, const char* symbol, const char* source,
+                    const char* doc);
+FieldSpec positiveField(const char* key, int size, const char* unit, const char* symbol,
+                        const char* source, const char* doc);
+FieldSpec nonNegativeField(const char* key, int size, const char* unit, const char* symbol,
+                           const char* source, const char* doc);
+FieldSpec integerField(const char* key, int lower, int upper, const char* unit,
+                       const char* symbol, const char* source, const char* doc);
+FieldSpec choiceField(const char* key, std::vector<const char*> names, const char* source,
+                      const char* doc);
+
 /// The table of CbmpcSettings, in the order of settings.h.
 const std::vector<SettingsField<CbmpcSettings>>& cbmpcSettingsFields();
 /// The row of `key` ("ocp.step_s"); nullptr when there is none.
 const SettingsField<CbmpcSettings>* findCbmpcSettingsField(const std::string& key);
+
+/// The AC baseline's own settings (its admittance is the CB-MPC's), keys as the node's
+/// baseline/* parameters without the prefix.
+const std::vector<SettingsField<VariableAdmittanceSettings>>& variableAdmittanceSettingsFields();
 
 /// "(0, inf)", "[2, 200]", "[0, 0.785398]", "absolute | reference_deviation".
 std::string rangeText(const FieldSpec& spec);
