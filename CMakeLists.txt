@@ -199,7 +199,7 @@ target_link_libraries(cbmpc_replay_ocp PRIVATE iwander_cbmpc_core)
 iwander_warnings(cbmpc_replay_ocp)
 
 add_executable(cbmpc_settings_table tools/cbmpc_settings_table.cpp)
-target_link_libraries(cbmpc_settings_table PRIVATE iwander_cbmpc_core)
+target_link_libraries(cbmpc_settings_table PRIVATE iwander_cbmpc_supervisor)
 iwander_warnings(cbmpc_settings_table)
 
 add_executable(cbmpc_campaign tools/cbmpc_campaign.cpp)

@@ -16,6 +16,8 @@
 #include "command_line.h"
 #include "iwander_cbmpc/core/input_watchdog.h"
 #include "iwander_cbmpc/core/settings_fields.h"
+#include "iwander_cbmpc/perception/scan_fusion.h"
+#include "iwander_cbmpc/supervisor/control_period_supervisor.h"
 
 namespace {
 
@@ -63,20 +65,31 @@ std::string unitText(const FieldSpec& spec) { return spec.unit[0] ? spec.unit : 
 
 // One table as YAML: `group` names the section for tables whose keys have no group of their own
 // (the watchdog's "scan_timeout_s" under "watchdog:"); "" takes it from each key.
+// One table as YAML under `section` ("watchdog", or nested "test_hooks/solve_latency"); ""
+// takes each key's group ("ocp" of "ocp.step_s") as its section.
 template <typename Settings>
 void printYamlTable(const std::vector<iwander_cbmpc::SettingsField<Settings>>& table,
                     const std::string& section, bool commented) {
   const Settings defaults{};
   const char* hash = commented ? "# " : "";
+  std::string indent;
+  if (!section.empty()) {
+    std::size_t from = 0;
+    for (std::size_t slash = 0; slash != std::string::npos; from = slash + 1) {
+      slash = section.find('/', from);
+      std::printf("%s%s%s:\n", hash, indent.c_str(), section.substr(from, slash - from).c_str());
+      indent += "  ";
+    }
+  }
   std::string current;
   for (const auto& f : table) {
-    const std::string g = section.empty() ? group(f.spec) : section;
-    if (g != current) {
-      current = g;
+    if (section.empty() && group(f.spec) != current) {
+      current = group(f.spec);
       std::printf("%s%s:\n", hash, current.c_str());
+      indent = "  ";
     }
     const std::string name = section.empty() ? member(f.spec) : std::string(f.spec.key);
-    const std::string line = "  " + name + ": " + yamlValue(f, defaults);
+    const std::string line = indent + name + ": " + yamlValue(f, defaults);
     std::string about;
     if (std::strcmp(f.spec.symbol, "-") != 0) about += std::string(f.spec.symbol) + " ";
     if (f.spec.unit[0] != '\0') about += std::string("[") + f.spec.unit + "] ";
@@ -88,7 +101,11 @@ void printYamlTable(const std::vector<iwander_cbmpc::SettingsField<Settings>>& t
 void printYaml(bool commented) {
   printYamlTable(iwander_cbmpc::cbmpcSettingsFields(), "", commented);
   printYamlTable(iwander_cbmpc::variableAdmittanceSettingsFields(), "baseline", commented);
+  printYamlTable(iwander_cbmpc::perception::fusionSettingsFields(), "fusion", commented);
   printYamlTable(iwander_cbmpc::watchdogSettingsFields(), "watchdog", commented);
+  printYamlTable(iwander_cbmpc::supervisor::supervisorSettingsFields(), "supervisor", commented);
+  printYamlTable(iwander_cbmpc::supervisor::latencyInjectionSettingsFields(),
+                 "test_hooks/solve_latency", commented);
 }
 
 // A markdown table cell: a '|' of the text must not end the cell.
@@ -123,7 +140,11 @@ void printMarkdown() {
   std::printf("|---|---|---|---|---|---|---|\n");
   printMarkdownRows(iwander_cbmpc::cbmpcSettingsFields(), "");
   printMarkdownRows(iwander_cbmpc::variableAdmittanceSettingsFields(), "baseline/");
+  printMarkdownRows(iwander_cbmpc::perception::fusionSettingsFields(), "fusion/");
   printMarkdownRows(iwander_cbmpc::watchdogSettingsFields(), "watchdog/");
+  printMarkdownRows(iwander_cbmpc::supervisor::supervisorSettingsFields(), "supervisor/");
+  printMarkdownRows(iwander_cbmpc::supervisor::latencyInjectionSettingsFields(),
+                    "test_hooks/solve_latency/");
 }
 
 }  // namespace

@@ -64,38 +64,49 @@ std::uint64_t FusionCounters::scansRejected() const {
   return total;
 }
 
+const std::vector<SettingsField<FusionSettings>>& fusionSettingsFields() {
+  using S = FusionSettings;
+  static const std::vector<SettingsField<S>> table = {
+      {positiveField("voxel_size", 1, "m", "-", "Sec. II-A",
+                     "kept points at least this far apart (the paper's 0.10 m)"),
+       IWANDER_FIELD_SCALAR(S, voxel_size)},
+      {positiveField("max_range", 1, "m", "-", "not in paper",
+                     "returns beyond this are dropped whatever range_max says"),
+       IWANDER_FIELD_SCALAR(S, max_range)},
+      {nonNegativeField("max_mount_offset", 1, "m", "-", "not in paper",
+                        "a mount farther from the base origin is a tf error"),
+       IWANDER_FIELD_SCALAR(S, max_mount_offset)},
+      {nonNegativeField("too_close_range", 1, "m", "-", "not in paper",
+                        "a -Inf beam's obstacle at min(this, range_min) along the beam"),
+       IWANDER_FIELD_SCALAR(S, too_close_range)},
+      {nonNegativeField("near_distance", 1, "m", "-", "not in paper",
+                        "points nearer the footprint are thinned to near_spacing"),
+       IWANDER_FIELD_SCALAR(S, near_distance)},
+      {positiveField("near_spacing", 1, "m", "-", "not in paper",
+                     "spacing of the points within near_distance"),
+       IWANDER_FIELD_SCALAR(S, near_spacing)},
+      {integerField("points_per_side", 0, kMaxPointsLimit, "points", "-", "not in paper",
+                    "of the controller's points, this many go first to each side's nearest"),
+       IWANDER_FIELD_SCALAR(S, points_per_side)},
+      {realField("too_close_angular_spacing", 1, "rad", 0.0, true, 3.14159265358979323846, false,
+                 "-", "not in paper", "too-close near ends of one sensor kept one per this angle"),
+       IWANDER_FIELD_SCALAR(S, too_close_angular_spacing)},
+      {integerField("max_beams", 1, kMaxBeamsLimit, "beams", "-", "not in paper",
+                    "a scan with more beams is rejected whole"),
+       IWANDER_FIELD_SCALAR(S, max_beams)},
+  };
+  return table;
+}
+
 std::vector<SettingsViolation> FusionSettings::validate() const {
   std::vector<SettingsViolation> out;
-  checkPositive(out, "voxel_size", voxel_size);
+  checkFields(fusionSettingsFields(), *this, out);
   if (max_points < 1 || max_points > kMaxPointsLimit) {
     addViolation(out, "max_points", max_points,
                  "must be in [1, " + std::to_string(kMaxPointsLimit) + "]");
   }
   checkPositive(out, "footprint.half_length", footprint.half_length);
   checkPositive(out, "footprint.half_width", footprint.half_width);
-  checkPositive(out, "max_range", max_range);
-  if (!(std::isfinite(near_distance) && near_distance >= 0.0)) {
-    out.push_back({"near_distance", "must be finite and >= 0 [m]"});
-  }
-  if (points_per_side < 0) out.push_back({"points_per_side", "must be >= 0"});
-  if (!(std::isfinite(near_spacing) && near_spacing > 0.0)) {
-    out.push_back({"near_spacing", "must be finite and > 0 [m]"});
-  }
-  if (!(std::isfinite(too_close_angular_spacing) && too_close_angular_spacing > 0.0 &&
-        too_close_angular_spacing <= 3.14159265358979323846)) {
-    addViolation(out, "too_close_angular_spacing", too_close_angular_spacing,
-                 "must be in (0, pi] [rad]");
-  }
-  if (!(std::isfinite(too_close_range) && too_close_range >= 0.0)) {
-    out.push_back({"too_close_range", "must be finite and >= 0 [m]"});
-  }
-  if (max_beams < 1 || max_beams > kMaxBeamsLimit) {
-    addViolation(out, "max_beams", max_beams,
-                 "must be in [1, " + std::to_string(kMaxBeamsLimit) + "]");
-  }
-  if (!(std::isfinite(max_mount_offset) && max_mount_offset >= 0.0)) {
-    addViolation(out, "max_mount_offset", max_mount_offset, "must be finite and >= 0 [m]");
-  }
   for (std::size_t b = 0; b < self_hit_boxes.size(); ++b) {
     const SelfHitBox& box = self_hit_boxes[b];
     const std::string prefix = "self_hit_boxes[" + std::to_string(b) + "].";

@@ -58,25 +58,35 @@ Entry tableEntry(const SettingsField<Settings>& field, const std::string& prefix
               set(s, 0, index);
               return true;
             }
+            // A value outside its range is refused here, before it is stored: a member's own
+            // type may not hold it (a negative seed in a std::uint32_t).
+            std::vector<SettingsViolation> outside;
             const auto component = [&](const XmlRpcValue& x, int i) {
+              double value = 0.0;
               if (spec.type == FieldType::kInteger) {
                 if (x.getType() != XmlRpcValue::TypeInt) return false;
-                set(s, i, static_cast<int>(XmlRpcValue(x)));
-                return true;
+                value = static_cast<int>(XmlRpcValue(x));
+              } else if (!asDouble(x, value)) {
+                return false;
               }
-              double value = 0.0;
-              if (!asDouble(x, value)) return false;
-              set(s, i, value);
+              checkField(spec, i, value, outside);
+              if (outside.empty()) set(s, i, value);
               return true;
             };
             const char* kind = spec.type == FieldType::kInteger ? "an integer" : "a number";
+            bool ok = true;
             if (spec.size == 1) {
-              if (!component(v, 0)) why = std::string("expected ") + kind;
-              return why.empty();
+              ok = component(v, 0);
+              if (!ok) why = std::string("expected ") + kind;
+            } else {
+              ok = v.getType() == XmlRpcValue::TypeArray && v.size() == spec.size;
+              for (int i = 0; ok && i < spec.size; ++i) ok = component(v[i], i);
+              if (!ok) why = "expected a list of " + std::to_string(spec.size) + " numbers";
             }
-            bool ok = v.getType() == XmlRpcValue::TypeArray && v.size() == spec.size;
-            for (int i = 0; ok && i < spec.size; ++i) ok = component(v[i], i);
-            if (!ok) why = "expected a list of " + std::to_string(spec.size) + " numbers";
+            if (ok && !outside.empty()) {
+              why = outside.front().message;
+              return false;
+            }
             return ok;
           },
           [spec, get, part](const NodeConfig& c) {
@@ -94,13 +104,29 @@ std::vector<Entry> nodeEntries();
 std::vector<Entry> table() {
   std::vector<Entry> entries = nodeEntries();
   for (const auto& field : cbmpcSettingsFields()) {
-    entries.push_back(tableEntry(field, "", +[](NodeConfig& c) -> CbmpcSettings& { return c.cbmpc; }));
+    entries.push_back(
+        tableEntry(field, "", +[](NodeConfig& c) -> CbmpcSettings& { return c.cbmpc; }));
   }
   for (const auto& field : variableAdmittanceSettingsFields()) {
     entries.push_back(tableEntry(
         field, "baseline/", +[](NodeConfig& c) -> VariableAdmittanceSettings& {
       return c.admittance_baseline;
     }));
+  }
+  for (const auto& field : perception::fusionSettingsFields()) {
+    entries.push_back(tableEntry(
+        field, "fusion/", +[](NodeConfig& c) -> perception::FusionSettings& { return c.fusion; }));
+  }
+  for (const auto& field : supervisor::supervisorSettingsFields()) {
+    entries.push_back(tableEntry(
+        field, "supervisor/", +[](NodeConfig& c) -> supervisor::SupervisorSettings& {
+          return c.supervisor;
+        }));
+  }
+  for (const auto& field : supervisor::latencyInjectionSettingsFields()) {
+    entries.push_back(tableEntry(
+        field, "test_hooks/solve_latency/",
+        +[](NodeConfig& c) -> supervisor::LatencyInjectionSettings& { return c.solve_latency; }));
   }
   for (const auto& field : watchdogSettingsFields()) {
     entries.push_back(tableEntry(field, "watchdog/", +[](NodeConfig& c) -> WatchdogSettings& {
@@ -122,11 +148,6 @@ std::vector<Entry> nodeEntries() {
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[0]; }),
       stringEntry("lidar_rear_left_frame",
                   [](NodeConfig& c) -> std::string& { return c.lidar_frames[1]; }),
-      doubleEntry("fusion/voxel_size", [](NodeConfig& c) -> double& { return c.fusion.voxel_size; }),
-      doubleEntry("fusion/max_range", [](NodeConfig& c) -> double& { return c.fusion.max_range; }),
-      intEntry("fusion/points_per_side",
-               [](NodeConfig& c) -> int& { return c.fusion.points_per_side; }),
-      intEntry("fusion/max_beams", [](NodeConfig& c) -> int& { return c.fusion.max_beams; }),
       // One self-hit box in the base frame (the user's legs, frame struts): [x_min, y_min,
       // x_max, y_max] [m], all heights.
       {"fusion/self_hit_box",
@@ -155,28 +176,6 @@ std::vector<Entry> nodeEntries() {
          os << "[" << b.min.x() << ", " << b.min.y() << ", " << b.max.x() << ", " << b.max.y() << "]";
          return os.str();
        }},
-      doubleEntry("supervisor/deadline_s",
-                  [](NodeConfig& c) -> double& { return c.supervisor.deadline_s; }),
-      intEntry("supervisor/max_shifted_plan_periods",
-               [](NodeConfig& c) -> int& { return c.supervisor.max_shifted_plan_periods; }),
-      doubleEntry("test_hooks/solve_latency/probability",
-                  [](NodeConfig& c) -> double& { return c.solve_latency.probability; }),
-      doubleEntry("test_hooks/solve_latency/scale_s",
-                  [](NodeConfig& c) -> double& { return c.solve_latency.scale_s; }),
-      doubleEntry("test_hooks/solve_latency/shape",
-                  [](NodeConfig& c) -> double& { return c.solve_latency.shape; }),
-      doubleEntry("test_hooks/solve_latency/max_delay_s",
-                  [](NodeConfig& c) -> double& { return c.solve_latency.max_delay_s; }),
-      {"test_hooks/solve_latency/seed",
-       [](const XmlRpcValue& v, NodeConfig& c, std::string& why) {
-         if (v.getType() != XmlRpcValue::TypeInt || static_cast<int>(XmlRpcValue(v)) < 0) {
-           why = "expected an integer >= 0";
-           return false;
-         }
-         c.solve_latency.seed = static_cast<std::uint32_t>(static_cast<int>(XmlRpcValue(v)));
-         return true;
-       },
-       [](const NodeConfig& c) { return std::to_string(c.solve_latency.seed); }},
   };
 }
 

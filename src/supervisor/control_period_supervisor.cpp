@@ -35,14 +35,26 @@ const char* toString(Backup backup) {
   return "unknown";
 }
 
+const std::vector<SettingsField<SupervisorSettings>>& supervisorSettingsFields() {
+  using S = SupervisorSettings;
+  static const std::vector<SettingsField<S>> table = {
+      {positiveField("deadline_s", 1, "s", "-", "not in paper",
+                     "the period's command is due this long after the period starts"),
+       IWANDER_FIELD_SCALAR(S, deadline_s)},
+      {integerField("max_shifted_plan_periods", 0, 1000, "periods", "-", "not in paper",
+                    "missed deadlines in a row on the last plan's tail, then brake"),
+       IWANDER_FIELD_SCALAR(S, max_shifted_plan_periods)},
+  };
+  return table;
+}
+
 std::vector<SettingsViolation> SupervisorSettings::validate(double step_s) const {
   std::vector<SettingsViolation> v;
-  if (!(deadline_s > 0.0 && deadline_s < step_s)) {
+  checkFields(supervisorSettingsFields(), *this, v);
+  for (auto& x : v) x.key = "supervisor." + x.key;
+  if (v.empty() && !(deadline_s < step_s)) {
     v.push_back({"supervisor.deadline_s",
-                 "must be > 0 and < ocp.step_s (the command is due within its period) [s]"});
-  }
-  if (!(max_shifted_plan_periods >= 0)) {
-    v.push_back({"supervisor.max_shifted_plan_periods", "must be >= 0 [periods]"});
+                 "must be < ocp.step_s (the command is due within its period) [s]"});
   }
   return v;
 }

@@ -7,19 +7,31 @@
 namespace iwander_cbmpc {
 namespace supervisor {
 
+const std::vector<SettingsField<LatencyInjectionSettings>>& latencyInjectionSettingsFields() {
+  using S = LatencyInjectionSettings;
+  static const std::vector<SettingsField<S>> table = {
+      {realField("probability", 1, "", 0.0, false, 1.0, false, "-", "test hook",
+                 "of a delayed solve; 0 turns the hook off"),
+       IWANDER_FIELD_SCALAR(S, probability)},
+      {positiveField("scale_s", 1, "s", "x_m", "test hook", "Pareto scale of the delays"),
+       IWANDER_FIELD_SCALAR(S, scale_s)},
+      {positiveField("shape", 1, "", "alpha", "test hook", "Pareto shape of the delays"),
+       IWANDER_FIELD_SCALAR(S, shape)},
+      {positiveField("max_delay_s", 1, "s", "-", "test hook", "cap of a delay (>= scale_s)"),
+       IWANDER_FIELD_SCALAR(S, max_delay_s)},
+      {{"seed", FieldType::kInteger, 1, "", 0.0, 4294967295.0, false, false, {}, "-", "test hook",
+        "of the delays' generator (32-bit unsigned)"},
+       IWANDER_FIELD_SCALAR(S, seed)},
+  };
+  return table;
+}
+
 std::vector<SettingsViolation> LatencyInjectionSettings::validate() const {
   std::vector<SettingsViolation> v;
-  if (!(probability >= 0.0 && probability <= 1.0)) {
-    v.push_back({"test_hooks.solve_latency.probability", "must be in [0, 1]"});
-  }
-  if (!(scale_s > 0.0 && std::isfinite(scale_s))) {
-    v.push_back({"test_hooks.solve_latency.scale_s", "must be finite and > 0 [s]"});
-  }
-  if (!(shape > 0.0 && std::isfinite(shape))) {
-    v.push_back({"test_hooks.solve_latency.shape", "must be finite and > 0"});
-  }
-  if (!(max_delay_s >= scale_s && std::isfinite(max_delay_s))) {
-    v.push_back({"test_hooks.solve_latency.max_delay_s", "must be finite and >= scale_s [s]"});
+  checkFields(latencyInjectionSettingsFields(), *this, v);
+  for (auto& x : v) x.key = "test_hooks.solve_latency." + x.key;
+  if (v.empty() && !(max_delay_s >= scale_s)) {
+    v.push_back({"test_hooks.solve_latency.max_delay_s", "must be >= scale_s [s]"});
   }
   return v;
 }

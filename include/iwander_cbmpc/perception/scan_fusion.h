@@ -49,6 +49,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 #include "iwander_cbmpc/core/types.h"
 
 namespace iwander_cbmpc {
@@ -128,9 +129,15 @@ struct FusionSettings {
   /// 1081 (270 deg at 0.25 deg); a scan of a million beams would take the control period.
   int max_beams = 4096;
 
-  /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]").
+  /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]"):
+  /// the ranges of fusionSettingsFields(), then max_points, the footprint and the boxes.
   std::vector<SettingsViolation> validate() const;
 };
+
+/// The field table of FusionSettings' scalars (core/settings_fields.h), keys as the node's
+/// fusion/* parameters without the prefix. max_points and footprint come from the controller's
+/// settings; self_hit_boxes is read on its own.
+const std::vector<SettingsField<FusionSettings>>& fusionSettingsFields();
 
 /// Why addScan() rejected a scan. Checks run in this order; the first failing one is reported.
 enum class ScanError : int {

@@ -63,13 +63,18 @@ struct SupervisorSettings {
   /// made for a push that has since let go moves the walker at most 0.3 s longer.
   int max_shifted_plan_periods = 3;
 
-  /// Checks against the control period T = ocp.step_s.
+  /// The ranges of supervisorSettingsFields() (keys "supervisor.<member>"), and deadline_s
+  /// against the control period T = ocp.step_s.
   std::vector<SettingsViolation> validate(double step_s) const;
   /// The walker's envelope (core/safe_envelope.h has the others): deadline_s in [0.3 T, 0.9 T]
   /// (less leaves the solver too little of the period; more, the publishing too little) and
   /// max_shifted_plan_periods <= 5 (0.5 s on a plan of a push that may have ended).
   std::vector<SettingsViolation> checkSafeEnvelope(double step_s) const;
 };
+
+/// The field table of SupervisorSettings (core/settings_fields.h), keys as the node's
+/// supervisor/* parameters without the prefix.
+const std::vector<SettingsField<SupervisorSettings>>& supervisorSettingsFields();
 
 struct SupervisorConfig {
   ControllerKind controller = ControllerKind::kCbmpc;

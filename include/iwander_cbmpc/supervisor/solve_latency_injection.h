@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "iwander_cbmpc/core/settings.h"
+#include "iwander_cbmpc/core/settings_fields.h"
 
 namespace iwander_cbmpc {
 namespace supervisor {
@@ -28,8 +29,14 @@ struct LatencyInjectionSettings {
   std::uint32_t seed = 1;
 
   bool enabled() const { return probability > 0.0; }
+  /// The ranges of latencyInjectionSettingsFields() (keys "test_hooks.solve_latency.<member>")
+  /// and max_delay_s >= scale_s.
   std::vector<SettingsViolation> validate() const;
 };
+
+/// The field table of LatencyInjectionSettings (core/settings_fields.h), keys as the node's
+/// test_hooks/solve_latency/* parameters without the prefix.
+const std::vector<SettingsField<LatencyInjectionSettings>>& latencyInjectionSettingsFields();
 
 class SolveLatencyInjection {
  public:
