@@ -78,8 +78,10 @@ struct CbfRow {
   int face;
 };
 
-// The face predictor: at most this many QP steps, fewer when a step changes no face.
-constexpr int kPredictionSteps = 2;
+// The face predictor: at most this many QP steps, fewer when a step changes no face. From a
+// cold start (u = 0) the faces keep changing for 3-4 steps: with 2 steps n20 --cold has p99
+// 17 ms, with 4 12 ms (docs/benchmarks.md); a warm start settles in 1-2.
+constexpr int kPredictionSteps = 4;
 // Dual coordinate-ascent sweeps per predictor QP; the QP only steers, it need not be exact.
 constexpr int kPredictionSweeps = 50;
 // Half-width [rad] of the heading window in which a hull vertex must be extreme to enter SLSQP.
