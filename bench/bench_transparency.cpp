@@ -23,8 +23,8 @@
 // the admittance model's velocity one period on from the measured velocity (RK4, i.e. the exact
 // sampled model), commanded to the same base. That row is what "feels exactly like the model"
 // means for a 10 Hz command on this base; a controller's jerk above it is jerk it adds.
-// The AC steps the model with implicit Euler, (M + T D) v' = M v + T F: its pole 1 / (1 + T D / M)
-// is the exact pole exp(-T D / M) of a heavier mass, M_eff = T D / ln(1 + T D / M) (printed).
+// The AC steps the model exactly over each period (zero-order hold on F and D): in free space
+// its rows equal the model's.
 // A benchmark, not a test: it prints and exits 0; timing plays no part (simulated time).
 #include <algorithm>
 #include <cmath>
@@ -74,13 +74,7 @@ struct Controller {
   InputPenalty effort;
   InputPenalty jerk;
   bool model_itself = false;  // command the sampled admittance model, no controller
-  bool ac_mass = false;       // ... with the mass of the AC's pole (M_eff) instead of M
 };
-
-// The mass whose exactly sampled model has the AC's implicit-Euler pole 1 / (1 + T D / M).
-double implicitEulerMass(double mass, double damping, double step_s) {
-  return step_s * damping / std::log1p(step_s * damping / mass);
-}
 
 struct Run {
   std::vector<double> walker;  // base velocity along the axis, 40 Hz
@@ -131,11 +125,8 @@ Run simulate(const Controller& c, int axis, Profile profile, double f0) {
       in.wrench_age_s = 0.0;
       in.measured_velocity = base.velocity();
       if (c.model_itself) {
-        AdmittanceSettings model = config.cbmpc.admittance;
-        for (int j = 0; c.ac_mass && j < 3; ++j) {
-          model.mass[j] = implicitEulerMass(model.mass[j], model.damping[j], config.cbmpc.ocp.step_s);
-        }
-        command = admittanceVelocity(model, in.wrench, base.velocity(), config.cbmpc.ocp.step_s, 1);
+        command = admittanceVelocity(config.cbmpc.admittance, in.wrench, base.velocity(),
+                                     config.cbmpc.ocp.step_s, 1);
       } else {
         command = period.runPeriod(in).command;
       }
@@ -255,23 +246,12 @@ int main(int argc, char** argv) {
        InputPenalty::kAbsolute},
       {"AC", ControllerKind::kAdmittance, InputPenalty::kAbsolute, InputPenalty::kAbsolute},
       {"model itself (sampled)", ControllerKind::kAdmittance, InputPenalty::kAbsolute,
-       InputPenalty::kAbsolute, true},
-      {"model, AC's M_eff (sampled)", ControllerKind::kAdmittance, InputPenalty::kAbsolute,
-       InputPenalty::kAbsolute, true, true}};
+       InputPenalty::kAbsolute, true}};
   const char* axes[] = {"x", "y", "yaw"};
   const double f0[] = {10.0, 10.0, 2.5};
   const double d_model = AdmittanceSettings().damping.x();
   std::printf("free space, simulated time, 40 Hz base; admittance M = %.0f, D = %.0f per axis\n",
               AdmittanceSettings().mass.x(), d_model);
-  const double step_s = CbmpcSettings().ocp.step_s;
-  for (int axis = 0; axis < 3; ++axis) {
-    const double m = AdmittanceSettings().mass[axis], d = AdmittanceSettings().damping[axis];
-    std::printf("AC implicit Euler, axis %d: pole %.6f against the model's %.6f: the sampled model "
-                "of M_eff = %.3f (M = %.0f, +%.1f %%)\n",
-                axis, 1.0 / (1.0 + step_s * d / m), std::exp(-step_s * d / m),
-                implicitEulerMass(m, d, step_s), m,
-                100.0 * (implicitEulerMass(m, d, step_s) / m - 1.0));
-  }
   std::printf("%-28s %-4s %-5s %9s %7s %7s %7s %9s\n", "controller", "axis", "case", "D_eff",
               "D_eff/D", "ratio", "lag_ms", "rms_jerk");
   for (const Controller& c : controllers) {

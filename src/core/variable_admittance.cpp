@@ -1,6 +1,6 @@
 #include "iwander_cbmpc/core/variable_admittance.h"
 
-#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -48,6 +48,14 @@ std::string describeGeometry(const FootprintSettings& footprint, const Eigen::Ve
   positive("footprint.half_width", footprint.half_width);
   for (int d = 0; d < 3; ++d) positive("input_limit[" + std::to_string(d) + "]", limit[d]);
   return describe(out);
+}
+
+// phi(l) = (1 - exp(-l T)) / l, the zero-order-hold gain of x' = -l x + u over T; T at l = 0.
+// expm1 keeps it exact for small l T, where 1 - exp(-l T) would cancel.
+double zeroOrderHoldGain(double rate, double step_s) {
+  const double x = rate * step_s;
+  if (std::fabs(x) < 1e-12) return step_s;
+  return -std::expm1(-x) / rate;
 }
 
 }  // namespace
@@ -125,17 +133,35 @@ Input VariableAdmittance::step(const Input& velocity, const Wrench& wrench,
   const Eigen::Vector3d& mass = settings_.admittance.mass;
   const Eigen::Vector3d& damping = settings_.admittance.damping;
 
-  // (M + T D) v_{k+1} = M v_k + T F on the planar block; M + T D is symmetric positive
-  // definite (dD is a sum of PSD projections), so LDLT is exact and stable.
-  const Eigen::Matrix2d planar_mass = mass.head<2>().asDiagonal();
+  // Planar block, exactly over the period with D and F held: in w = M^(1/2) v the model is
+  // w' = M^(-1/2) F - S w with S = M^(-1/2) D M^(-1/2) symmetric positive definite (dD is a sum
+  // of PSD projections), so with S = V diag(l) V^T
+  //   w(T) = V diag(exp(-l T)) V^T w + V diag(phi(l)) V^T M^(-1/2) F,  phi(l) = (1 - exp(-l T)) / l.
+  const Eigen::Vector2d root_mass = mass.head<2>().cwiseSqrt();
   const Eigen::Matrix2d planar_damping =
       Eigen::Matrix2d(damping.head<2>().asDiagonal()) + extraDamping(velocity, obstacles);
-  const Eigen::Matrix2d lhs = planar_mass + step_s * planar_damping;
-  const Eigen::Vector2d rhs = planar_mass * velocity.head<2>() + step_s * wrench.head<2>();
+  const Eigen::Matrix2d scaled =
+      root_mass.cwiseInverse().asDiagonal() * planar_damping * root_mass.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(scaled);
+  if (eigen.info() != Eigen::Success) return Input::Zero();
+  const Eigen::Matrix2d& basis = eigen.eigenvectors();
+  Eigen::Vector2d decay;
+  Eigen::Vector2d gain;
+  for (int i = 0; i < 2; ++i) {
+    const double rate = eigen.eigenvalues()[i];
+    decay[i] = std::exp(-rate * step_s);
+    gain[i] = zeroOrderHoldGain(rate, step_s);
+  }
+  const Eigen::Vector2d w = root_mass.cwiseProduct(velocity.head<2>());
+  const Eigen::Vector2d drive = root_mass.cwiseInverse().cwiseProduct(wrench.head<2>());
+  const Eigen::Vector2d w_next = basis * (decay.asDiagonal() * (basis.transpose() * w)) +
+                                 basis * (gain.asDiagonal() * (basis.transpose() * drive));
 
   Input next;
-  next.head<2>() = lhs.ldlt().solve(rhs);
-  next.z() = (mass.z() * velocity.z() + step_s * wrench.z()) / (mass.z() + step_s * damping.z());
+  next.head<2>() = root_mass.cwiseInverse().cwiseProduct(w_next);
+  const double yaw_rate = damping.z() / mass.z();
+  next.z() = std::exp(-yaw_rate * step_s) * velocity.z() +
+             zeroOrderHoldGain(yaw_rate, step_s) * wrench.z() / mass.z();
 
   // Huge but finite inputs can still overflow; the caller then brakes as for NaN input.
   if (!next.allFinite()) return Input::Zero();

@@ -49,43 +49,34 @@ std::string thrownMessage(const VariableAdmittanceSettings& s) {
   return "";
 }
 
-TEST(VariableAdmittance, NoObstaclesStepIsImplicitEulerPerChannel) {
+TEST(VariableAdmittance, NoObstaclesStepIsTheExactSampledModelPerChannel) {
   const auto ac = makeAc();
   const Input v(0.2, -0.1, 0.3);
   const Wrench f(10.0, 5.0, 2.0);
-  // (M v + T F) / (M + T D) with M = D = 20, T = 0.1: denominator 22.
-  const Input expected((4.0 + 1.0) / 22.0, (-2.0 + 0.5) / 22.0, (6.0 + 0.2) / 22.0);
+  // v' = F / D + (v - F / D) exp(-T D / M) with M = D = 20, T = 0.1: F / D = (0.5, 0.25, 0.1).
+  const double pole = std::exp(-0.1);
+  const Input expected(0.5 + (0.2 - 0.5) * pole, 0.25 + (-0.1 - 0.25) * pole,
+                       0.1 + (0.3 - 0.1) * pole);
   expectInputNear(ac.step(v, f, {}, kStep), expected, kTol);
 }
 
-TEST(VariableAdmittance, InFreeSpaceItIsTheSampledModelOfAHeavierMass) {
-  // The implicit-Euler pole 1 / (1 + T D / M) is the exact pole exp(-T D / M_eff) of
-  // M_eff = T D / ln(1 + T D / M) = 20.98 for M = D = 20 (4.9 % heavier): the AC's lower jerk
-  // in the transparency benchmark is this mass, not smoothing of its own. The CB-MPC commands
-  // the sampled model of M itself (test_effort_term).
+TEST(VariableAdmittance, InFreeSpaceItIsTheModelOfTheCbmpcReference) {
+  // The AC and the CB-MPC's admittance reference are one model, M = D = 20: over 30 periods
+  // the AC follows the reference's RK4 velocity to RK4's own error (T D / M = 0.1), and after
+  // 5 periods from rest it is the continuous step response F / D (1 - exp(-t D / M)).
   const auto ac = makeAc();
-  AdmittanceSettings heavier;
-  for (int j = 0; j < 3; ++j) {
-    heavier.mass[j] = kStep * heavier.damping[j] / std::log1p(kStep * heavier.damping[j] /
-                                                               heavier.mass[j]);
-  }
-  EXPECT_NEAR(heavier.mass.x(), 20.984, 1e-3);
   Input v_ac(0.2, -0.1, 0.3);
   Input v_model = v_ac;
   const Wrench f(10.0, 5.0, 2.0);
   for (int k = 0; k < 30; ++k) {
     v_ac = ac.step(v_ac, f, {}, kStep);
-    v_model = admittanceVelocity(heavier, f, v_model, kStep, 1);
-    expectInputNear(v_ac, v_model, 1e-6);  // RK4's own error at T D / M = 0.1
+    v_model = admittanceVelocity(AdmittanceSettings(), f, v_model, kStep, 1);
+    expectInputNear(v_ac, v_model, 1e-6);
   }
-  // Against the model of M itself the AC lags by about 5 % of the step response.
-  const Input v_true = admittanceVelocity(AdmittanceSettings(), f, Input::Zero(), kStep, 5);
-  const Input v_ac5 = [&] {
-    Input v = Input::Zero();
-    for (int k = 0; k < 5; ++k) v = ac.step(v, f, {}, kStep);
-    return v;
-  }();
-  EXPECT_LT(v_ac5.x(), 0.98 * v_true.x());
+  Input v = Input::Zero();
+  for (int k = 0; k < 5; ++k) v = ac.step(v, f, {}, kStep);
+  const double rise = 1.0 - std::exp(-0.5);
+  expectInputNear(v, Input(0.5 * rise, 0.25 * rise, 0.1 * rise), 1e-12);
 }
 
 TEST(VariableAdmittance, SaturatedPointStraightAheadAddsFullProjection) {
@@ -100,10 +91,30 @@ TEST(VariableAdmittance, SaturatedPointStraightAheadAddsFullProjection) {
 
 TEST(VariableAdmittance, SaturatedStepUsesExtraDamping) {
   const auto ac = makeAc();
-  // vx' = (20 * 0.5 + 0.1 * 10) / (20 + 0.1 * (20 + 400)) = 11 / 62; vy stays 0.
+  // D = 20 + 400 = 420 on x: vx' = 10 / 420 + (0.5 - 10 / 420) exp(-0.1 * 420 / 20); vy stays 0.
   const Input next = ac.step(Input(0.5, 0.0, 0.0), Wrench(10.0, 0.0, 0.0), {Point2(0.5, 0.0)},
                              kStep);
-  expectInputNear(next, Input(11.0 / 62.0, 0.0, 0.0), kTol);
+  const double target = 10.0 / 420.0;
+  expectInputNear(next, Input(target + (0.5 - target) * std::exp(-2.1), 0.0, 0.0), kTol);
+}
+
+// M v' = F - D v over T by RK4 with `substeps` steps: the reference for the coupled block,
+// independent of the eigen-decomposition the AC uses.
+Eigen::Vector2d integrateFinely(const Eigen::Matrix2d& damping, const Eigen::Vector2d& mass,
+                                const Eigen::Vector2d& force, Eigen::Vector2d v) {
+  constexpr int substeps = 10000;
+  const double h = kStep / substeps;
+  const auto rate = [&](const Eigen::Vector2d& x) -> Eigen::Vector2d {
+    return (force - damping * x).cwiseQuotient(mass);
+  };
+  for (int i = 0; i < substeps; ++i) {
+    const Eigen::Vector2d k1 = rate(v);
+    const Eigen::Vector2d k2 = rate(v + 0.5 * h * k1);
+    const Eigen::Vector2d k3 = rate(v + 0.5 * h * k2);
+    const Eigen::Vector2d k4 = rate(v + h * k3);
+    v += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return v;
 }
 
 TEST(VariableAdmittance, OffAxisPointCouplesThePlanarChannels) {
@@ -115,10 +126,47 @@ TEST(VariableAdmittance, OffAxisPointCouplesThePlanarChannels) {
   expected << 86.4, 115.2, 115.2, 153.6;
   expectMatrixNear(ac.extraDamping(Input(0.5, 0.0, 0.0), points), expected, 1e-9);
 
-  // (M + T D) = [[30.64, 11.52], [11.52, 37.36]], det = 1012, rhs = M v = (10, 0):
-  // v' = (37.36 * 10, -11.52 * 10) / 1012. The coupling steers away from the point.
+  // D = 20 I + dD held over the period, no push: the fine integration of M v' = -D v.
+  // The coupling steers away from the point (vy' < 0).
+  const Eigen::Matrix2d damping = Eigen::Matrix2d::Identity() * 20.0 + expected;
+  const Eigen::Vector2d reference =
+      integrateFinely(damping, Eigen::Vector2d(20.0, 20.0), Eigen::Vector2d::Zero(),
+                      Eigen::Vector2d(0.5, 0.0));
   const Input next = ac.step(Input(0.5, 0.0, 0.0), Wrench::Zero(), points, kStep);
-  expectInputNear(next, Input(373.6 / 1012.0, -115.2 / 1012.0, 0.0), 1e-12);
+  expectInputNear(next, Input(reference.x(), reference.y(), 0.0), 1e-12);
+  EXPECT_LT(next.y(), -0.01);
+
+  // With a push, unequal masses and another heading of the point.
+  VariableAdmittanceSettings s;
+  s.admittance.mass = Eigen::Vector3d(15.0, 35.0, 20.0);
+  const VariableAdmittance heavy_sideways(s, {}, kLimit);
+  const Input v0(0.4, 0.2, 0.0);
+  const PointList corner{Point2(0.5, 0.45)};
+  const Eigen::Matrix2d extra = heavy_sideways.extraDamping(v0, corner);
+  EXPECT_GT(extra.norm(), 10.0);
+  const Eigen::Matrix2d total = Eigen::Matrix2d::Identity() * 20.0 + extra;
+  const Eigen::Vector2d v = integrateFinely(total, Eigen::Vector2d(15.0, 35.0),
+                                            Eigen::Vector2d(12.0, -3.0), v0.head<2>());
+  const Input pushed = heavy_sideways.step(v0, Wrench(12.0, -3.0, 0.0), corner, kStep);
+  expectInputNear(pushed, Input(v.x(), v.y(), 0.0), 1e-12);
+}
+
+TEST(VariableAdmittance, StableAndWithoutOvershootForAnyDamping) {
+  // T D / M up to 2000: every step lands between the current velocity and F / D, the exact
+  // model's property (explicit Euler overshoots and diverges beyond T D / M = 2).
+  for (const double extra : {0.0, 400.0, 4000.0, 4.0e5}) {
+    VariableAdmittanceSettings s;
+    s.max_extra_damping = extra;
+    const VariableAdmittance ac(s, {}, kLimit);
+    Input v(0.9, 0.0, 0.0);
+    const double target = 10.0 / (20.0 + extra);
+    for (int k = 0; k < 20; ++k) {
+      const Input next = ac.step(v, Wrench(10.0, 0.0, 0.0), {Point2(0.5, 0.0)}, kStep);
+      EXPECT_LE(next.x(), v.x() + 1e-15) << "extra damping " << extra << ", step " << k;
+      EXPECT_GE(next.x(), target - 1e-15) << "extra damping " << extra;
+      v = next;
+    }
+  }
 }
 
 TEST(VariableAdmittance, ContributionsOfSeveralPointsAdd) {
@@ -193,9 +241,9 @@ TEST(VariableAdmittance, AtRestAddsNothing) {
   expectMatrixNear(ac.extraDamping(Input(5e-7, 0.0, 0.0), points), diag(0.0, 0.0), kTol);
   expectMatrixNear(ac.extraDamping(Input(0.0, 0.0, 1.0), points), diag(0.0, 0.0), kTol);
   // Starting from rest the first step therefore uses only the nominal damping:
-  // vx' = 0.1 * 10 / 22.
+  // vx' = (10 / 20) (1 - exp(-0.1)).
   expectInputNear(ac.step(Input::Zero(), Wrench(10.0, 0.0, 0.0), points, kStep),
-                  Input(1.0 / 22.0, 0.0, 0.0), kTol);
+                  Input(0.5 * -std::expm1(-0.1), 0.0, 0.0), kTol);
 }
 
 TEST(VariableAdmittance, PersistentPushTowardPointAheadIsSlowed) {
@@ -204,7 +252,7 @@ TEST(VariableAdmittance, PersistentPushTowardPointAheadIsSlowed) {
   const PointList ahead{Point2(0.5, 0.0)};
   Input free_v = Input::Zero();
   Input blocked_v = Input::Zero();
-  // The free channel contracts by 20 / 22 per step: 400 steps leave an error below 1e-16.
+  // The free channel contracts by exp(-0.1) per step: 400 steps leave an error below 1e-16.
   for (int k = 0; k < 400; ++k) {
     free_v = ac.step(free_v, push, {}, kStep);
     blocked_v = ac.step(blocked_v, push, ahead, kStep);
@@ -263,12 +311,12 @@ TEST(VariableAdmittance, NonFiniteInputGivesZeroCommand) {
 
 TEST(VariableAdmittance, CommandIsClippedToInputLimit) {
   const auto ac = makeAc();
-  // Unclipped: (0.1 * 1000) / 22 = 4.55 on each channel, far beyond (1, 1, 1.5).
+  // Unclipped: (1000 / 20) (1 - exp(-0.1)) = 4.76 on each channel, far beyond (1, 1, 1.5).
   const Input next = ac.step(Input::Zero(), Wrench(1000.0, -1000.0, 1000.0), {}, kStep);
   expectInputNear(next, Input(1.0, -1.0, 1.5), kTol);
-  // A channel inside its limit is left alone: vy' = 0.1 * 2 / 22.
+  // A channel inside its limit is left alone: vy' = (2 / 20) (1 - exp(-0.1)).
   const Input mixed = ac.step(Input::Zero(), Wrench(1000.0, 2.0, -1000.0), {}, kStep);
-  expectInputNear(mixed, Input(1.0, 0.2 / 22.0, -1.5), kTol);
+  expectInputNear(mixed, Input(1.0, 0.1 * -std::expm1(-0.1), -1.5), kTol);
 }
 
 }  // namespace

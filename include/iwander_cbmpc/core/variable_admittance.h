@@ -17,9 +17,13 @@
 // therefore grouped into obstacles by single linkage at obstacle_cluster_gap, and each obstacle
 // adds the term of its point nearest the footprint (dp_i, d_i of that point).
 //
-// The model M vdot + D v = F is advanced over one period with implicit Euler,
-//   (M + T D) v_{k+1} = M v_k + T F,
-// because D_max = 400 with M = 20 and T = 0.1 makes explicit Euler unstable (T D / M = 2).
+// The model M vdot + D v = F is advanced over one period exactly, with D and F held over the
+// period (zero-order hold): v_{k+1} = F/D + exp(-T M^-1 D) (v_k - F/D) per channel, the planar
+// block through the eigen-decomposition of M^(-1/2) D M^(-1/2). So in free space the AC is its
+// continuous model M, D sampled, as paper Eq. (1) describes it; and it is stable for any D
+// (explicit Euler is unstable at D_max = 400, M = 20, T = 0.1: T D / M = 2). Implicit Euler,
+// (M + T D) v' = M v + T F, would be stable too, but its pole 1 / (1 + T D / M) is the exact
+// pole of a heavier mass T D / ln(1 + T D / M): 20.98 kg for M = D = 20 at T = 0.1 s.
 #pragma once
 
 #include "iwander_cbmpc/core/settings.h"
