@@ -81,6 +81,7 @@ target_link_libraries(iwander_cbmpc_sim PUBLIC iwander_cbmpc_core)
 # world files and stays private; perception is public for LaserScan and MountPose.
 find_package(yaml-cpp REQUIRED)
 target_sources(iwander_cbmpc_sim PRIVATE src/sim/walker_simulation.cpp src/sim/world.cpp src/sim/lidar_sim.cpp
+  src/sim/occupancy_grid.cpp src/sim/map_file.cpp
   src/sim/omni_base.cpp)
 # The paper's experiments as a seeded protocol run on worker threads. The thread
 # library goes in as its plain flags (empty with glibc >= 2.34), not as Threads::Threads: the

@@ -4,12 +4,16 @@
 // LiDARs ray-cast at 40 Hz, fusion, the controller every period, the base and the user, as in
 // sim::runTrial (no time series kept). Prints, per world and controller, the real-time factor
 // (simulated seconds per wall-clock second) of each trial as median and minimum over the
-// seeds, and the controller step time p50 / p99 / max over all steps.
+// seeds, and the controller step time p50 / p99 / max over all steps. The office world (a
+// 50 x 50 m map_server map of 1000 x 1000 cells) also gets its load time (median and max of
+// 5 loads), the grid's memory and the process's peak resident memory.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +32,16 @@ constexpr const char* kUsage =
     "LiDARs ray-cast at 40 Hz, fusion, the controller, the base and the user). Prints, per\n"
     "world and controller, the real-time factor of each trial as median and minimum over the\n"
     "N seeds (default 3), and the controller step time p50 / p99 / max over all steps.\n";
+
+// VmHWM of /proc/self/status [MB]; NaN where it cannot be read.
+double peakResidentMegabytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  }
+  return std::nan("");
+}
 
 struct Case {
   std::string world;
@@ -58,8 +72,28 @@ int main(int argc, char** argv) {
                                 {"ab_45r", false, UserBehaviour::kBlindfolded},
                                 {"ab_45l", false, UserBehaviour::kBlindfolded},
                                 {"u_corridor", false, UserBehaviour::kSighted},
-                                {"u_corridor", true, UserBehaviour::kSighted}};
+                                {"u_corridor", true, UserBehaviour::kSighted},
+                                {"office", false, UserBehaviour::kSighted}};
   std::printf("closed loop, headless, 1 thread, %d seeds per row\n", seeds);
+  {
+    std::vector<double> load_ms;
+    std::size_t grid_bytes = 0;
+    int width = 0, height = 0;
+    for (int i = 0; i < 5; ++i) {
+      const auto start = std::chrono::steady_clock::now();
+      const WorldFile office = loadWorldFile(std::string(IWANDER_WORLDS_DIR) + "/office.yaml");
+      load_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
+      const auto& grid = office.world.grids().front();
+      grid_bytes = grid.memoryBytes();
+      width = grid.width();
+      height = grid.height();
+    }
+    std::printf("office world: load %.1f ms p50, %.1f ms max of 5; grid %d x %d cells, %.2f MB\n",
+                percentile(load_ms, 0.5), *std::max_element(load_ms.begin(), load_ms.end()),
+                width, height, grid_bytes / 1.0e6);
+  }
   std::printf("%-20s %-11s %9s %9s %9s %10s %10s %10s\n", "world", "controller", "sim s",
               "RTF p50", "RTF min", "step p50ms", "step p99ms", "step max");
   double total_sim = 0.0;
@@ -76,7 +110,7 @@ int main(int argc, char** argv) {
         s.controller = kind;
         s.behaviour = c.behaviour;
         s.seed = static_cast<std::uint32_t>(seed);
-        s.timeout_s = 120.0;
+        s.timeout_s = 200.0;
         s.record_samples = false;
         const auto start = std::chrono::steady_clock::now();
         const TrialResult r = runTrial(world, s);
@@ -96,5 +130,6 @@ int main(int argc, char** argv) {
   }
   std::printf("all trials: %.0f simulated s in %.1f wall s: %.1fx real time\n", total_sim,
               total_wall, total_sim / total_wall);
+  std::printf("peak resident memory: %.1f MB\n", peakResidentMegabytes());
   return 0;
 }

@@ -26,7 +26,8 @@ endforeach()
 # The closed-loop suite runs the core in the point world of the sim library.
 iwander_gtest(core test_closed_loop iwander_cbmpc_sim)
 
-foreach(suite test_simulated_user test_world test_lidar_sim test_omni_base test_walker_simulation
+foreach(suite test_simulated_user test_world test_occupancy_grid test_lidar_sim test_omni_base
+        test_walker_simulation test_office_world
         test_fault_closed_loop)
   iwander_gtest(sim ${suite} iwander_cbmpc_sim)
 endforeach()
@@ -202,7 +203,7 @@ if(IWANDER_BUILD_ROS)
           future_stamp admittance_forward_push tf_lost scan_wrong_frame scan_second_publisher
           mount_moved ft_mount_moved deadline_missed_wall future_odom sim_front_cbmpc
           sim_front_admittance
-          sim_corridor_cbmpc sim_corridor_reversed_cbmpc
+          sim_corridor_cbmpc sim_corridor_reversed_cbmpc sim_office_cbmpc
           fault_lidar_silent fault_lidars_silent fault_frozen_stamp fault_valid_beams_0
           fault_valid_beams_10 fault_valid_beams_50 fault_valid_beams_zero_both
           fault_valid_beams_beyond_max_front_right fault_ft_silent fault_wrench_spike
@@ -248,7 +249,7 @@ if(IWANDER_BUILD_ROS)
   # The whole-stack simulator runs are the heaviest: one at a time, so two of them do not
   # share the two cores (lockstep keeps them correct under load, but slower).
   set_tests_properties(rostest_sim_front_cbmpc rostest_sim_front_admittance
-    rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc PROPERTIES
+    rostest_sim_corridor_cbmpc rostest_sim_corridor_reversed_cbmpc rostest_sim_office_cbmpc PROPERTIES
     RESOURCE_LOCK simulator_stack TIMEOUT 180)
   # Fault injection through the whole stack: at real time (1x), one at a time with the
   # other whole-stack runs, so that a loaded machine cannot delay the scans past the 0.1 s
@@ -261,7 +262,8 @@ if(IWANDER_BUILD_ROS)
   # Label of the whole-stack runs in the simulator's lockstep, for scripts/run_sanitized_tests.sh
   # (under ASan a run can stall in the lockstep; see there).
   set_property(TEST rostest_sim_front_cbmpc rostest_sim_front_admittance rostest_sim_corridor_cbmpc
-    rostest_sim_corridor_reversed_cbmpc rostest_fault_lidar_silent rostest_fault_lidars_silent
+    rostest_sim_corridor_reversed_cbmpc rostest_sim_office_cbmpc rostest_fault_lidar_silent
+    rostest_fault_lidars_silent
     rostest_fault_frozen_stamp rostest_fault_valid_beams_0 rostest_fault_valid_beams_10
     rostest_fault_valid_beams_50 rostest_fault_valid_beams_zero_both
     rostest_fault_valid_beams_beyond_max_front_right rostest_fault_ft_silent
@@ -294,3 +296,8 @@ add_test(NAME test_settings_docs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_settings_docs.py
           ${PROJECT_SOURCE_DIR} $<TARGET_FILE:cbmpc_settings_table>)
 set_tests_properties(test_settings_docs PROPERTIES LABELS "lint")
+# The committed office map is its generator's output.
+add_test(NAME test_office_map
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_office_map.py
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_office_map PROPERTIES LABELS "lint")

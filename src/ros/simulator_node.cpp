@@ -33,6 +33,7 @@
 // Extra topics for tests and tools: sim/ground_truth (Odometry), sim/collisions (Int32, latched
 // count), sim/collision (PointStamped per new contact, where the base stopped), sim/clearance
 // (Float64, exact footprint-to-world distance), sim/world_markers (latched MarkerArray),
+// sim/map (latched nav_msgs/OccupancyGrid in odom, when the world has a map),
 // sim/command_received (TwistStamped: each cmd_vel as received, stamped with the tick it
 // arrived in). A checker that stamped messages on arrival would measure its own scheduling
 // on a loaded machine; these stamps are exact. The stamps of sim/fault and
@@ -296,6 +297,9 @@ class SimulatorNode {
     collision_pub_ = nh_.advertise<geometry_msgs::PointStamped>("sim/collision", 10);
     summary_pub_ = nh_.advertise<std_msgs::String>("sim/trial_summary", 1, true);
     markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("sim/world_markers", 1, true);
+    if (!world_.world.grids().empty()) {
+      map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("sim/map", 1, true);
+    }
     fault_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("sim/fault", 1, true);
     command_received_pub_ = nh_.advertise<geometry_msgs::TwistStamped>("sim/command_received", 10);
     publishFault(false);
@@ -318,6 +322,7 @@ class SimulatorNode {
   void run() {
     publishClock();
     markers_pub_.publish(worldMarkers(world_, "odom", now_));
+    if (map_pub_) map_pub_.publish(worldMap(world_.world.grids().front(), "odom", now_));
     pace_wall_start_ = ros::WallTime::now();
     pace_sim_start_ = now_;
     const bool sim_time = ros::Time::isSimTime();
@@ -399,7 +404,7 @@ class SimulatorNode {
     const std::string resolved = nh_.resolveName(topic);
     for (const ros::Publisher* pub :
          {&scan_pub_[0], &scan_pub_[1], &wrench_pub_, &odom_pub_, &truth_pub_, &clearance_pub_,
-          &collisions_pub_, &collision_pub_, &summary_pub_, &markers_pub_, &fault_pub_,
+          &collisions_pub_, &collision_pub_, &summary_pub_, &markers_pub_, &map_pub_, &fault_pub_,
           &command_received_pub_}) {
       if (pub->getTopic() == resolved) return pub;
     }
@@ -628,6 +633,7 @@ class SimulatorNode {
   ros::Publisher collision_pub_;
   ros::Publisher summary_pub_;
   ros::Publisher markers_pub_;
+  ros::Publisher map_pub_;  // advertised only when the world has an occupancy grid
   ros::Publisher fault_pub_;
   ros::Publisher command_received_pub_;
   ros::Subscriber cmd_sub_;

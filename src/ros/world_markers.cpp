@@ -2,6 +2,8 @@
 
 #include <geometry_msgs/Point.h>
 
+#include <cmath>
+
 namespace iwander_cbmpc {
 namespace ros_node {
 namespace {
@@ -96,6 +98,27 @@ visualization_msgs::MarkerArray worldMarkers(const sim::WorldFile& world, const 
     out.markers.push_back(m);
   }
   return out;
+}
+
+nav_msgs::OccupancyGrid worldMap(const sim::OccupancyGrid& grid, const std::string& frame,
+                                 const ros::Time& stamp) {
+  nav_msgs::OccupancyGrid m;
+  m.header.frame_id = frame;
+  m.header.stamp = stamp;
+  m.info.map_load_time = stamp;
+  m.info.resolution = static_cast<float>(grid.resolution());
+  m.info.width = static_cast<std::uint32_t>(grid.width());
+  m.info.height = static_cast<std::uint32_t>(grid.height());
+  m.info.origin.position.x = grid.origin().x();
+  m.info.origin.position.y = grid.origin().y();
+  m.info.origin.orientation.z = std::sin(0.5 * grid.origin().z());
+  m.info.origin.orientation.w = std::cos(0.5 * grid.origin().z());
+  m.data.resize(grid.cells().size());
+  // Both are row-major from the bottom row; CellState holds the message's values.
+  for (std::size_t i = 0; i < grid.cells().size(); ++i) {
+    m.data[i] = static_cast<std::int8_t>(grid.cells()[i]);
+  }
+  return m;
 }
 
 }  // namespace ros_node

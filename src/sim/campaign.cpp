@@ -1,6 +1,7 @@
 #include "iwander_cbmpc/sim/campaign.h"
 
 #include <algorithm>
+#include <utility>
 #include <array>
 #include <cmath>
 #include <deque>
@@ -218,6 +219,16 @@ bool footprintPathExists(const World& world, const WorldPose& start, const Point
     if (o.type == ObstacleType::kCircle) {
       lo_x = std::min(lo_x, o.center.x() - o.radius), hi_x = std::max(hi_x, o.center.x() + o.radius);
       lo_y = std::min(lo_y, o.center.y() - o.radius), hi_y = std::max(hi_y, o.center.y() + o.radius);
+    }
+  }
+  for (const OccupancyGrid& g : world.grids()) {
+    // The grid's own corners: its cells' outer corners.
+    for (const auto& [col, row] : {std::pair<int, int>{0, 0}, {g.width() - 1, g.height() - 1},
+                                   {0, g.height() - 1}, {g.width() - 1, 0}}) {
+      for (const Point2& p : g.cellOutline(col, row)) {
+        lo_x = std::min(lo_x, p.x()), hi_x = std::max(hi_x, p.x());
+        lo_y = std::min(lo_y, p.y()), hi_y = std::max(hi_y, p.y());
+      }
     }
   }
   // The grid is anchored at the start so that the start pose is a grid node.

@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "iwander_cbmpc/core/cbmpc_controller.h"
 #include "iwander_cbmpc/sim/world.h"
@@ -224,6 +225,28 @@ TEST(MarkerLint, TheWorldShowsTheTrialsEndAboveB) {
     EXPECT_DOUBLE_EQ(m.pose.position.y, -1.2);
   }
   EXPECT_EQ(texts, 1);
+}
+
+TEST(MarkerLint, TheWorldsGridIsOneOccupancyGridMessageWithMapServersValues) {
+  ros::Time::init();
+  using sim::CellState;
+  // 3 x 2 cells, bottom row first: free, occupied, unknown / unknown, free, occupied.
+  const std::vector<CellState> cells{CellState::kFree,    CellState::kOccupied,
+                                     CellState::kUnknown, CellState::kUnknown,
+                                     CellState::kFree,    CellState::kOccupied};
+  const sim::OccupancyGrid grid(3, 2, 0.05, Eigen::Vector3d(1.0, -2.0, 0.5), cells, true);
+  const nav_msgs::OccupancyGrid m = ros_node::worldMap(grid, "odom", ros::Time(4, 0));
+  EXPECT_EQ(m.header.frame_id, "odom");
+  EXPECT_EQ(m.header.stamp, ros::Time(4, 0));
+  EXPECT_EQ(m.info.width, 3u);
+  EXPECT_EQ(m.info.height, 2u);
+  EXPECT_FLOAT_EQ(m.info.resolution, 0.05f);
+  EXPECT_DOUBLE_EQ(m.info.origin.position.x, 1.0);
+  EXPECT_DOUBLE_EQ(m.info.origin.position.y, -2.0);
+  EXPECT_NEAR(2.0 * std::atan2(m.info.origin.orientation.z, m.info.origin.orientation.w), 0.5,
+              1e-12);
+  const std::vector<std::int8_t> expected{0, 100, -1, -1, 0, 100};
+  EXPECT_EQ(m.data, expected);
 }
 
 TEST(MarkerLint, TheFaceScaleRunsFromRedAtTheFloorToGreenAtItsTop) {

@@ -3,7 +3,10 @@
 //
 // Obstacles are SOLID: circles, boxes (axis-aligned or rotated), simple polygons (convex or
 // concave, either winding) and wall segments (thickness 0: an ideal line; thickness t > 0: a
-// rectangle of width t centred on the segment, not extended past its ends). Everything is in
+// rectangle of width t centred on the segment, not extended past its ends), and the solid
+// cells of occupancy grids (occupancy_grid.h), mixed freely. Shapes are searched one by one
+// (a world of a few dozen); a grid answers from the cells near the query, so a building map
+// costs what a handful of shapes does. Everything is in
 // the world frame [m, rad]; the walker's footprint is the rectangle of FootprintSettings
 // centred on the pose (x, y, theta), as in core/footprint_cbf.h.
 //
@@ -25,6 +28,9 @@
 //     - {type: circle, center: [1.0, 1.0], radius: 0.2}              # [m]
 //     - {type: polygon, points: [[0, 0], [1, 0], [1, 1]]}            # >= 3 vertices [m], simple
 //     - {type: wall, from: [0, -0.65], to: [12, -0.65], thickness: 0.0}  # thickness optional [m]
+//   map: office.yaml                  # optional: a map_server map (map_file.h), relative to
+//                                     # the world file; unknown cells are solid. Or:
+//   map: {file: office.yaml, unknown_is_occupied: false}   # unknown cells free
 //
 // Every entry is validated: a missing or unknown key, a value of the wrong shape, a non-finite
 // number, a non-positive size or radius, a zero-length wall or a degenerate polygon throws
@@ -40,6 +46,7 @@
 
 #include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/core/types.h"
+#include "iwander_cbmpc/sim/occupancy_grid.h"
 
 namespace iwander_cbmpc {
 namespace sim {
@@ -73,7 +80,11 @@ class World {
   /// Adds a wall from `from` to `to`; thickness 0 is a line [m].
   void addWall(const Point2& from, const Point2& to, double thickness = 0.0);
 
+  /// Adds an occupancy grid layer (its solid cells are obstacles).
+  void addGrid(OccupancyGrid grid);
+
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  const std::vector<OccupancyGrid>& grids() const { return grids_; }
 
   /// Distance along the ray origin + t direction (direction need not be unit, must be non-zero)
   /// to the first obstacle surface, t in [0, max_range] [m]; +inf when nothing is hit within
@@ -81,18 +92,22 @@ class World {
   double rayCast(const Point2& origin, const Eigen::Vector2d& direction,
                  double max_range = std::numeric_limits<double>::infinity()) const;
 
-  /// True when the footprint at `pose` overlaps or touches any obstacle.
+  /// True when the footprint at `pose` overlaps or touches any obstacle. Throws
+  /// std::invalid_argument for a non-finite pose.
   bool collides(const WorldPose& pose, const FootprintSettings& footprint) const;
 
   /// Smallest distance from the footprint at `pose` to any obstacle [m]; +inf in an empty world.
   /// When they overlap it is <= 0: minus the deepest penetration of a boundary point of one
-  /// shape into the other (0 when they only touch). `nearest`, when given, receives the index of
-  /// the obstacle attaining it (-1 in an empty world).
+  /// shape into the other (0 when they only touch; each solid cell of a grid counts as one box).
+  /// `nearest`, when given, receives the index of the obstacle attaining it: i < the number of
+  /// shapes for obstacles()[i], the number of shapes + g for grids()[g]; -1 in an empty world.
+  /// Throws std::invalid_argument for a non-finite pose.
   double clearance(const WorldPose& pose, const FootprintSettings& footprint,
                    int* nearest = nullptr) const;
 
  private:
   std::vector<Obstacle> obstacles_;
+  std::vector<OccupancyGrid> grids_;
 };
 
 /// A malformed world file; what() names the file and the entry.
@@ -132,13 +147,6 @@ WorldFile loadWorldFile(const std::string& path);
 WorldFile parseWorldFile(const std::string& yaml_text, const std::string& source,
                          const std::string& base_dir = "");
 
-/// Adds the occupied cells of a map_server-style map (its YAML: image, resolution,
-/// origin [x, y, yaw], negate, occupied_thresh; the image a binary or ASCII PGM, row 0 at the
-/// top) to `world`: each run of occupied cells along an image row becomes one box. A cell is
-/// occupied when its occupancy, (255 - v) / 255 (v / 255 with negate), exceeds
-/// occupied_thresh; unknown cells count as free. Throws WorldFileError naming the file.
-/// Returns the number of boxes added.
-int addOccupancyMap(const std::string& map_yaml_path, World& world);
 
 }  // namespace sim
 }  // namespace iwander_cbmpc

@@ -1,0 +1,7 @@
+# map_server map written by scripts/make_office_map.py
+image: office_floor.pgm
+resolution: 0.05
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
