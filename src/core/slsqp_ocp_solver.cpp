@@ -89,6 +89,18 @@ constexpr int kPredictionSweeps = 50;
 // binding outside the window is found by the exact check and then always enters (FaceCells::forced).
 constexpr double kVertexHeadingWindow = 0.05;
 
+// SLSQP also stops when the cost changes by less than this between iterations. With the
+// reference-deviation terms a plan that follows the admittance model exactly costs 0, so in free
+// space the relative test |dJ| < relative_cost_tolerance |J| cannot fire as J -> 0 and SLSQP
+// ran to 20-30 evaluations (3.7 ms) on a plan already within 1e-6 m/s of u_ref; with this
+// test, 6 (1.4 ms), the same command. 1e-12 is an R-weighted deviation of
+// sqrt(1e-12 / (N R)) = 4.5e-8 m/s held over the whole horizon (N = 20, R = 25): nothing a base
+// resolves, and far below every n20 benchmark cost's relative tolerance (costs > 0.02, so
+// 5e-8 J > 1e-9). At 1e-9 the free-space step took 5 evaluations, but SLSQP's earlier stops
+// near walls changed the working set's path enough that one campaign solve in about 10^5
+// cycled between faces and braked.
+constexpr double kAbsoluteCostTolerance = 1e-12;
+
 struct BoundRow {
   int k;
   int channel;
@@ -109,6 +121,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     for (nlopt_opt opt : {opt_hard_, opt_slack_}) {
       nlopt_set_min_objective(opt, &SlsqpOcpSolver::objective, this);
       nlopt_set_ftol_rel(opt, settings_.relative_cost_tolerance);
+      nlopt_set_ftol_abs(opt, kAbsoluteCostTolerance);
       nlopt_set_maxeval(opt, settings_.max_inner_iterations);
     }
     const std::size_t cells = static_cast<std::size_t>(n_) * max_points_;
