@@ -37,7 +37,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   near_end_beam_angle: 0.2618          # [rad] [0, 0.7853981633974483] (not in paper): a too-close near end beyond a corner takes either face on a beam this far from both
 #   effort_term: reference_deviation     # absolute | reference_deviation (Eq. 3 read two ways): what R penalises in step(): u, or u - u_ref (transparent in free space)
 #   jerk_term: reference_deviation       # absolute | reference_deviation (Eq. 3 read two ways): what K penalises in step(): d2u/dt2, or that of u - u_ref
-#   yaw_band: 2.0e-04                    # [rad/s] (-inf, inf) (not in paper): planned yaw rates lie between 0 and the reference's, widened by this; < 0: off
+#   yaw_band: 1.0e-05                    # [rad/s] (-inf, inf) (not in paper): planned yaw rates lie between 0 and the reference's, widened by this; < 0: off
 # solver:
 #   inner_constraint_tolerance: 1.0e-08  # [m/s] (0, inf) (not in paper): NLopt's tolerance on each inner row
 #   constraint_backoff: 1.0e-07          # [m/s] [0, 0.1] (not in paper): SLSQP imposes each CBF row >= this
@@ -65,6 +65,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   near_spacing: 0.01                   # [m] (0, inf) (not in paper): spacing of the points within near_distance
 #   points_per_side: 4                   # [points] [0, 10000] (not in paper): of the controller's points, this many go first to each side's nearest
 #   too_close_angular_spacing: 0.26      # [rad] (0, 3.141592653589793] (not in paper): too-close near ends of one sensor kept one per this angle
+#   side_surface_tolerance: 0.005        # [m] [0, inf) (not in paper): beyond a corner: surface within voxel_size this much nearer to the smaller face
 #   max_beams: 4096                      # [beams] [1, 65536] (not in paper): a scan with more beams is rejected whole
 # watchdog:
 #   scan_timeout_s: 0.1                  # [s] (0, inf) (not in paper): a scan older than this (receipt or stamp) is stale

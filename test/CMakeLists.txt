@@ -209,7 +209,8 @@ if(IWANDER_BUILD_ROS)
           fault_valid_beams_beyond_max_front_right fault_ft_silent fault_wrench_spike
           fault_clock_jump
           bad_param_wrong_type bad_param_unknown_key bad_param_bound_violated
-          bad_param_row_face bad_param_unsafe_envelope every_core_setting)
+          bad_param_row_face bad_param_unsafe_envelope bad_param_unsafe_fusion
+          every_core_setting)
     add_test(NAME rostest_${suite}
       COMMAND /usr/bin/rostest --pkgdir=${PROJECT_SOURCE_DIR} --package=iwander_cbmpc
               --results-base-dir ${PROJECT_BINARY_DIR}/test_results

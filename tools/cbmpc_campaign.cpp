@@ -2,7 +2,7 @@
 //
 //   cbmpc_campaign [--episodes N (1000)] [--seed S (1)] [--jobs J (all cores)]
 //                  [--timeout S (90)] [--max-solve-time S (0.05)] [--out DIR]
-//                  [--only K[,K...]] [--trace DIR] [--inject-latency P]
+//                  [--only K[,K...]] [--trace DIR] [--inject-latency P] [--set KEY=VALUE]...
 //
 // Runs N seeded episodes (random world and user) with the CB-MPC and the admittance baseline,
 // prints progress and a report (collisions, penetration, clearance distribution, slack, goal
@@ -11,7 +11,8 @@
 // --trace writes each trial's 40 Hz time series to DIR/ep<K>_<controller>.csv.
 // --inject-latency P delays a fraction P of the CB-MPC's solves by a seeded Pareto time
 // (x_m 20 ms, shape 1.2; supervisor/solve_latency_injection.h): the deadline misses of a starved
-// CPU, reproducibly.
+// CPU, reproducibly. --set changes one CB-MPC setting from its default (tools/settings_override.h);
+// the report's first line lists the changes.
 // Exit status 1 if the CB-MPC collided, penetrated or froze in free space in any episode (or a
 // trial failed), 2 on a usage error.
 #include <algorithm>
@@ -31,6 +32,7 @@
 #include "iwander_cbmpc/core/percentile.h"
 #include "iwander_cbmpc/sim/campaign.h"
 #include "command_line.h"
+#include "settings_override.h"
 
 namespace {
 
@@ -40,11 +42,14 @@ using namespace iwander_cbmpc::sim;
 constexpr const char* kUsage =
     "usage: cbmpc_campaign [--episodes N] [--seed S] [--jobs J] [--timeout S] "
     "[--max-solve-time S] [--out DIR] [--only K[,K...]] [--trace DIR] [--inject-latency P]\n"
+    "       [--set KEY=VALUE]...\n"
     "The randomised safety campaign, headless: N seeded episodes (random world and user) with\n"
     "the CB-MPC and the admittance baseline; prints progress and a report, writes\n"
     "DIR/episodes.csv. Exit status 1 if the CB-MPC collided, penetrated or froze in free space\n"
     "in any episode (or a trial failed), 2 on a usage error. --inject-latency P delays a\n"
-    "fraction P of the CB-MPC's solves by a seeded Pareto time (x_m 20 ms, shape 1.2).\n";
+    "fraction P of the CB-MPC's solves by a seeded Pareto time (x_m 20 ms, shape 1.2).\n"
+    "--set changes one CB-MPC setting from its default, keys as the node's parameters\n"
+    "(ocp.corner_face_margin=0.01, ocp.row_face=largest_value, ocp.input_limit=1,1,1.5).\n";
 
 int usage(const std::string& why) {
   std::fprintf(stderr, "cbmpc_campaign: %s\n%s", why.c_str(), kUsage);
@@ -113,6 +118,7 @@ int main(int argc, char** argv) {
   settings.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string out_dir;
   std::string trace_dir;
+  std::vector<std::string> overrides;
   if (iwander_cbmpc::tools::helpRequested(argc, argv)) {
     std::fputs(kUsage, stdout);
     return 0;
@@ -137,6 +143,9 @@ int main(int argc, char** argv) {
               settings.latency_injection.probability <= 1.0)) {
           return usage("--inject-latency takes a probability in [0, 1]");
         }
+      } else if (arg == "--set") {
+        overrides.push_back(value());
+        iwander_cbmpc::tools::applySettingOverride(overrides.back(), settings.cbmpc);
       } else if (arg == "--out") {
         out_dir = value();
       } else if (arg == "--trace") {
@@ -155,6 +164,7 @@ int main(int argc, char** argv) {
         return usage("unknown argument " + arg);
       }
     }
+    iwander_cbmpc::tools::checkOverriddenSettings(settings.cbmpc);
   } catch (const std::invalid_argument& e) {
     return usage(e.what());
   }
@@ -177,6 +187,7 @@ int main(int argc, char** argv) {
               "injected solve latency in %.0f %% of solves\n",
               settings.episodes, static_cast<unsigned long long>(settings.seed), settings.jobs,
               settings.timeout_s, 100.0 * settings.latency_injection.probability);
+  for (const std::string& o : overrides) std::printf("campaign: CB-MPC setting %s\n", o.c_str());
   std::fflush(stdout);
   const std::size_t every = std::max<std::size_t>(1, 2 * settings.episodes / 20);
   std::vector<EpisodeOutcome> outcomes;

@@ -64,7 +64,7 @@ CbmpcController::CbmpcController(const CbmpcSettings& settings, std::unique_ptr<
   reference_velocities_.reserve(n);
   data_.obstacles.reserve(max_points);
   data_.barrier_floor.reserve(max_points);
-  data_.too_close.reserve(max_points);
+  data_.point_kinds.reserve(max_points);
   warm_.assign(n, Input::Zero());
   zero_warm_.assign(n, Input::Zero());
   result_.message.reserve(sizeof message_buffer_);
@@ -144,7 +144,7 @@ bool CbmpcController::yawFollowsModel(const Input& measured) const {
     const double floor = data_.barrier_floor[i];
     const int face = cbf.rowFace(State::Zero(), turn, p, gamma, floor, settings_.ocp.row_face,
                                  settings_.ocp.corner_face_margin,
-                                 eitherFaceHolds(cbf, p, settings_.ocp, data_.tooClose(i)));
+                                 eitherFaceHolds(cbf, p, settings_.ocp, data_.kindOf(i)));
     if (!(cbf.row(State::Zero(), turn, p, face, gamma, floor) >= 0.0)) return false;
   }
   return true;
@@ -159,6 +159,17 @@ bool CbmpcController::invalidObstacles(const PointList& points) {
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) {
       setMessage("obstacle point %zu is not finite", i);
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CbmpcController::invalidPointKinds(const PointKinds& kinds) {
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    if (static_cast<int>(kinds[i]) > static_cast<int>(PointKind::kSideSurface)) {
+      setMessage("point kind %d of obstacle %zu is none of sample, near end, side surface",
+                 static_cast<int>(kinds[i]), i);
       return true;
     }
   }
@@ -184,23 +195,25 @@ const StepResult& CbmpcController::step(const StepInput& input) {
   if (!input.wrench.allFinite()) setMessage("wrench is not finite");
   else if (!input.velocity.allFinite()) setMessage("measured velocity is not finite");
   else invalid = invalidObstacles(input.obstacles);
-  if (!invalid && !input.too_close.empty() && input.too_close.size() != input.obstacles.size()) {
-    setMessage("too_close must be empty or have one entry per obstacle");
+  if (!invalid && !input.point_kinds.empty() &&
+      input.point_kinds.size() != input.obstacles.size()) {
+    setMessage("point_kinds must be empty or have one entry per obstacle");
     invalid = true;
   }
+  if (!invalid) invalid = invalidPointKinds(input.point_kinds);
 
   if (invalid) {
     model_yaw_rate_valid_ = false;
     brakeOnInvalidInput(previous_input_, previous_input2_);
   } else {
     data_.obstacles = input.obstacles;
-    data_.too_close = input.too_close;
+    data_.point_kinds = input.point_kinds;
     // Every point is kept at the safety margin; one already closer (or inside the footprint)
     // may not come closer (footprint_cbf.h, settings.h).
     data_.barrier_floor.resize(data_.obstacles.size());
     for (std::size_t i = 0; i < data_.obstacles.size(); ++i) {
       data_.barrier_floor[i] =
-          restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.tooClose(i));
+          restFloor(model_.cbf(), data_.obstacles[i], settings_.ocp, data_.kindOf(i));
     }
     Input start_velocity = input.velocity;
     if (yawFollowsModel(input.velocity)) {
@@ -272,10 +285,12 @@ const StepResult& CbmpcController::solve(const OcpData& data, const InputSequenc
     setMessage("barrier_floor must be empty or have one entry per obstacle");
     invalid = true;
   }
-  if (!invalid && !data.too_close.empty() && data.too_close.size() != data.obstacles.size()) {
-    setMessage("too_close must be empty or have one entry per obstacle");
+  if (!invalid && !data.point_kinds.empty() &&
+      data.point_kinds.size() != data.obstacles.size()) {
+    setMessage("point_kinds must be empty or have one entry per obstacle");
     invalid = true;
   }
+  if (!invalid) invalid = invalidPointKinds(data.point_kinds);
   if (!invalid && !data.reference_inputs.empty() &&
       static_cast<int>(data.reference_inputs.size()) != n) {
     setMessage("reference_inputs must be empty or have N = %d inputs", n);
@@ -397,7 +412,7 @@ void CbmpcController::brakeOnInvalidInput(const Input& previous, const Input& pr
   // Nothing of the rejected input is kept: the result describes the braking profile alone.
   data_.obstacles.clear();
   data_.barrier_floor.clear();
-  data_.too_close.clear();
+  data_.point_kinds.clear();
   data_.reference.assign(settings_.ocp.horizon_steps + 1, State::Zero());
   brake(FallbackReason::kInvalidInput, previous, previous2);
 }
@@ -457,7 +472,7 @@ void CbmpcController::fillGeometry() {
           planned ? cbf.rowFace(result_.predicted[k], result_.plan[k], p,
                                 settings_.ocp.cbf_rate, data_.floorOf(i), data_.row_face,
                                 settings_.ocp.corner_face_margin,
-                                eitherFaceHolds(cbf, p, settings_.ocp, data_.tooClose(i)))
+                                eitherFaceHolds(cbf, p, settings_.ocp, data_.kindOf(i)))
                   : cbf.activeFace(o);
       result_.min_predicted_barrier = std::min(result_.min_predicted_barrier, cbf.barrier(o));
     }

@@ -146,14 +146,24 @@ void FootprintCbf::rowGradient(const State& x, const Input& u, const Point2& p, 
 }
 
 bool eitherFaceHolds(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
-                     bool too_close) {
-  return too_close && ocp.row_face == RowFace::kLargestRow &&
-         cbf.besideCorner(p, ocp.corner_face_margin, ocp.near_end_beam_angle);
+                     PointKind kind) {
+  if (ocp.row_face != RowFace::kLargestRow) return false;
+  switch (kind) {
+    case PointKind::kNearEnd:
+      return cbf.besideCorner(p, ocp.corner_face_margin, ocp.near_end_beam_angle);
+    case PointKind::kSideSurface:
+      // Beyond a corner: both faces separate the point.
+      return std::abs(p.x()) > cbf.halfLength() && std::abs(p.y()) > cbf.halfWidth();
+    case PointKind::kSample:
+      break;
+  }
+  return false;
 }
 
 double restFloor(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
-                 bool too_close) {
-  return cbf.barrierFloor(p, ocp.safety_margin, eitherFaceHolds(cbf, p, ocp, too_close));
+                 PointKind kind) {
+  const bool bound_on_surface = kind == PointKind::kNearEnd && eitherFaceHolds(cbf, p, ocp, kind);
+  return cbf.barrierFloor(p, ocp.safety_margin, bound_on_surface);
 }
 
 }  // namespace iwander_cbmpc

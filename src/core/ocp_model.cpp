@@ -156,7 +156,7 @@ int OcpModel::rowFace(const OcpData& data, const Rollout& r, const InputSequence
                       std::size_t i) const {
   return cbf_.rowFace(r.states[k], u[k], data.obstacles[i], ocp_.cbf_rate, data.floorOf(i),
                       data.row_face, ocp_.corner_face_margin,
-                      eitherFaceHolds(cbf_, data.obstacles[i], ocp_, data.tooClose(i)));
+                      eitherFaceHolds(cbf_, data.obstacles[i], ocp_, data.kindOf(i)));
 }
 
 void OcpModel::rowGradient(const Rollout& r, const InputSequence& u, int k, const Point2& p,

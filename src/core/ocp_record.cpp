@@ -11,8 +11,9 @@ namespace iwander_cbmpc {
 namespace {
 
 constexpr const char* kMagic = "cbmpc-ocp-record";
-// Version 2 adds each obstacle's too-close flag; version 1 records (no flag) still read.
-constexpr int kVersion = 2;
+// Version 2 adds each obstacle's too-close flag, version 3 widens it to the point kind (side
+// surface); versions 1 and 2 still read.
+constexpr int kVersion = 3;
 
 void writeTriple(std::ostream& out, const Eigen::Vector3d& v) {
   out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
@@ -84,7 +85,7 @@ void writeOcpRecord(std::ostream& out, const OcpData& data, const InputSequence&
   out << "obstacles " << data.obstacles.size() << '\n';
   for (std::size_t i = 0; i < data.obstacles.size(); ++i) {
     out << data.obstacles[i].x() << ' ' << data.obstacles[i].y() << ' ' << data.floorOf(i) << ' '
-        << (data.tooClose(i) ? 1 : 0) << '\n';
+        << static_cast<int>(data.kindOf(i)) << '\n';
   }
   out << "warm\n";
   for (const Input& u : warm) writeTriple(out, u);
@@ -97,7 +98,9 @@ bool readOcpRecord(std::istream& in, OcpRecord& record, std::string& error) {
   constexpr int kMaxCount = 100000;
   double version = 0.0;
   if (!r.key(kMagic) || !r.number(version)) return false;
-  if (version != 1 && version != kVersion) return r.fail("unsupported record version");
+  if (!(version == 1 || version == 2 || version == kVersion)) {
+    return r.fail("unsupported record version");
+  }
   int n = 0;
   if (!r.key("horizon") || !r.count(n, kMaxCount)) return false;
   if (n < 1) return r.fail("horizon must be at least 1");
@@ -134,17 +137,21 @@ bool readOcpRecord(std::istream& in, OcpRecord& record, std::string& error) {
   if (!r.key("obstacles") || !r.count(points, kMaxCount)) return false;
   d.obstacles.assign(static_cast<std::size_t>(points), Point2::Zero());
   d.barrier_floor.assign(static_cast<std::size_t>(points), 0.0);
-  if (version >= 2) d.too_close.assign(static_cast<std::size_t>(points), 0);
+  if (version >= 2) d.point_kinds.assign(static_cast<std::size_t>(points), PointKind::kSample);
+  // Version 2 has 0 (sample) and 1 (near end); version 3 also 2 (side surface).
+  const double largest_kind = version >= 3 ? 2.0 : 1.0;
   for (int i = 0; i < points; ++i) {
     if (!r.number(d.obstacles[i].x()) || !r.number(d.obstacles[i].y()) ||
         !r.number(d.barrier_floor[i])) {
       return false;
     }
     if (version >= 2) {
-      double flag = 0.0;
-      if (!r.number(flag)) return false;
-      if (flag != 0.0 && flag != 1.0) return r.fail("too_close flag must be 0 or 1");
-      d.too_close[static_cast<std::size_t>(i)] = flag != 0.0 ? 1 : 0;
+      double kind = 0.0;
+      if (!r.number(kind)) return false;
+      if (!(kind >= 0.0 && kind <= largest_kind && kind == std::floor(kind))) {
+        return r.fail(version >= 3 ? "point kind must be 0, 1 or 2" : "too_close flag must be 0 or 1");
+      }
+      d.point_kinds[static_cast<std::size_t>(i)] = static_cast<PointKind>(static_cast<int>(kind));
     }
   }
   if (!r.key("warm")) return false;

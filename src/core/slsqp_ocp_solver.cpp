@@ -345,7 +345,7 @@ class SlsqpOcpSolver final : public OcpSolver {
   }
 
   // The face cell (k, i) starts the search with, where `face` is the one at the warm start. A
-  // too-close near end beside a corner (eitherFaceHolds) is separated by both faces of the
+  // point either face of its corner may hold (eitherFaceHolds) is separated by both faces of the
   // corner at the start (FootprintCbf::barrierFloor), and it is kept if either face's row
   // holds. At the warm start, often u = 0, the larger face has the larger row, and its row
   // forbids moving on past the point (a corner sliding along a wall), so the search would stay
@@ -355,7 +355,7 @@ class SlsqpOcpSolver final : public OcpSolver {
     if (data_->row_face != RowFace::kLargestRow || data_->reference_inputs.empty()) return face;
     const Point2& p = data_->obstacles[i];
     const auto index = static_cast<std::size_t>(i);
-    if (!eitherFaceHolds(model_.cbf(), p, model_.settings(), data_->tooClose(index))) return face;
+    if (!eitherFaceHolds(model_.cbf(), p, model_.settings(), data_->kindOf(index))) return face;
     return model_.cbf().rowFace(State::Zero(), data_->reference_inputs[k], p,
                                 model_.settings().cbf_rate, data_->floorOf(index),
                                 data_->row_face, model_.settings().corner_face_margin, true);

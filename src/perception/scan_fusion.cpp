@@ -64,6 +64,18 @@ std::uint64_t FusionCounters::scansRejected() const {
   return total;
 }
 
+std::vector<SettingsViolation> FusionSettings::checkSafeEnvelope(double safety_margin) const {
+  std::vector<SettingsViolation> v;
+  if (!(side_surface_tolerance < safety_margin)) {
+    std::ostringstream os;
+    os << "is " << side_surface_tolerance << ", outside the safe envelope [0, ocp.safety_margin = "
+       << safety_margin << ") m: a side-surface sample held at its floor could leave a "
+       << "neighbour inside the footprint";
+    v.push_back({"side_surface_tolerance", os.str()});
+  }
+  return v;
+}
+
 const std::vector<SettingsField<FusionSettings>>& fusionSettingsFields() {
   using S = FusionSettings;
   static const std::vector<SettingsField<S>> table = {
@@ -91,6 +103,10 @@ const std::vector<SettingsField<FusionSettings>>& fusionSettingsFields() {
       {realField("too_close_angular_spacing", 1, "rad", 0.0, true, 3.14159265358979323846, false,
                  "-", "not in paper", "too-close near ends of one sensor kept one per this angle"),
        IWANDER_FIELD_SCALAR(S, too_close_angular_spacing)},
+      {nonNegativeField("side_surface_tolerance", 1, "m", "-", "not in paper",
+                        "beyond a corner: surface within voxel_size this much nearer to the "
+                        "smaller face"),
+       IWANDER_FIELD_SCALAR(S, side_surface_tolerance)},
       {integerField("max_beams", 1, kMaxBeamsLimit, "beams", "-", "not in paper",
                     "a scan with more beams is rejected whole"),
        IWANDER_FIELD_SCALAR(S, max_beams)},
@@ -202,7 +218,7 @@ ScanFusion::ScanFusion(const FusionSettings& settings)
   nearest_in_voxel_.reserve(kInitialPointCapacity);
   candidates_.reserve(kInitialPointCapacity);
   obstacles_.reserve(static_cast<std::size_t>(settings.max_points));
-  obstacle_too_close_.reserve(static_cast<std::size_t>(settings.max_points));
+  obstacle_kinds_.reserve(static_cast<std::size_t>(settings.max_points));
   near_kept_.reserve(kInitialPointCapacity);
   kept_too_close_dir_.reserve(kInitialPointCapacity);
   spaced_.reserve(kInitialPointCapacity);
@@ -383,7 +399,7 @@ void ScanFusion::clear() {
   too_close_dir_.clear();
   far_ends_.clear();
   obstacles_.clear();
-  obstacle_too_close_.clear();
+  obstacle_kinds_.clear();
   thinned_ = true;
   oldest_stamp_s_ = std::numeric_limits<double>::quiet_NaN();
   scans_since_clear_ = 0;
@@ -394,10 +410,34 @@ const PointList& ScanFusion::obstacles() {
   return obstacles_;
 }
 
+bool ScanFusion::isSideSurfaceSample(const Point2& p, const FootprintCbf& cbf) const {
+  // ex, ey: the point's values on the two faces of the corner it lies beyond (front or back,
+  // left or right). Only a side face (left, right) as the smaller one: the header says why.
+  const double ex = std::abs(p.x()) - cbf.halfLength();
+  const double ey = std::abs(p.y()) - cbf.halfWidth();
+  if (!(ex > 0.0 && ey > 0.0 && ey <= ex)) return false;
+  const Eigen::Vector2d normal(0.0, p.y() > 0.0 ? 1.0 : -1.0);
+  const double offset = cbf.halfWidth();
+  const double lowest = ey - settings_.side_surface_tolerance;
+  const double radius_sq = settings_.voxel_size * settings_.voxel_size;
+  // Every place a surface is or may be (surfacePoints()): the far ends of too-close beams and
+  // the measured returns; near ends bound a beam's direction only and have their own rows.
+  const auto nearer = [&](const Point2& q) {
+    return (q - p).squaredNorm() <= radius_sq && normal.dot(q) - offset < lowest;
+  };
+  for (const Point2& q : far_ends_) {
+    if (nearer(q)) return false;
+  }
+  for (std::size_t i = 0; i < fused_.size(); ++i) {
+    if (too_close_dir_[i].isZero(0.0) && nearer(fused_[i])) return false;
+  }
+  return true;
+}
+
 void ScanFusion::thin() {
   thinned_ = true;
   obstacles_.clear();
-  obstacle_too_close_.clear();
+  obstacle_kinds_.clear();
   if (fused_.empty()) return;
 
   // Per voxel, the point nearest to the footprint (ties: the earlier point).
@@ -504,7 +544,12 @@ void ScanFusion::thin() {
     if (selected_[i]) {
       obstacles_.push_back(spaced_[i]);
       const Eigen::Vector2d& dir = kept_too_close_dir_[i];
-      obstacle_too_close_.push_back(dir.x() != 0.0 || dir.y() != 0.0 ? 1 : 0);
+      if (dir.x() != 0.0 || dir.y() != 0.0) {
+        obstacle_kinds_.push_back(PointKind::kNearEnd);
+      } else {
+        obstacle_kinds_.push_back(isSideSurfaceSample(spaced_[i], cbf) ? PointKind::kSideSurface
+                                                                       : PointKind::kSample);
+      }
     }
   }
   counters_.points_out += obstacles_.size();

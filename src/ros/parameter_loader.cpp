@@ -215,6 +215,10 @@ LoadResult loadNodeConfig(const ros::NodeHandle& private_nh) {
   if (result.errors.empty()) {
     std::vector<SettingsViolation> outside = checkSafeEnvelope(c.cbmpc, c.watchdog, c.rate_hz);
     for (const auto& x : c.supervisor.checkSafeEnvelope(c.cbmpc.ocp.step_s)) outside.push_back(x);
+    for (auto x : c.fusion.checkSafeEnvelope(c.cbmpc.ocp.safety_margin)) {
+      x.key = "fusion." + x.key;
+      outside.push_back(x);
+    }
     for (const auto& x : outside) {
       std::string key = x.key;
       std::replace(key.begin(), key.end(), '.', '/');

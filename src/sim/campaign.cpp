@@ -304,6 +304,7 @@ std::vector<EpisodeOutcome> runCampaign(const CampaignSettings& settings,
       t.settings.seed = o.episode.seed;
       t.settings.timeout_s = settings.timeout_s;
       t.settings.record_samples = true;  // for the stall analysis
+      t.settings.cbmpc = settings.cbmpc;
       t.settings.cbmpc.solver.max_solve_time_s = settings.max_solve_time_s;
       t.settings.latency_injection = settings.latency_injection;
       trials.push_back(t);

@@ -50,16 +50,16 @@ bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& sa
   if (f == nullptr) return false;
   std::fputs(
       "t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,active_faces,"
-      "solve_ms,fallback\n",
+      "solve_ms,fallback,guard\n",
       f);
   for (const TrialSample& s : samples) {
     std::fprintf(f,
                  "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.5f,%.4g,%d,"
-                 "%.3f,%d\n",
+                 "%.3f,%d,%.4g\n",
                  s.time_s, s.pose.x(), s.pose.y(), s.pose.z(), s.velocity.x(), s.velocity.y(),
                  s.velocity.z(), s.command.x(), s.command.y(), s.command.z(), s.wrench.x(),
                  s.wrench.y(), s.wrench.z(), s.clearance, s.slack, s.active_faces,
-                 s.solve_time_ms, s.fallback ? 1 : 0);
+                 s.solve_time_ms, s.fallback ? 1 : 0, s.stoppable_fraction);
   }
   return std::fclose(f) == 0;
 }
@@ -209,6 +209,7 @@ TrialResult runTrial(const WorldFile& world, const TrialSettings& s) {
       if (period.backup == supervisor::Backup::kShiftedPlan) ++r.shifted_plan_periods;
     }
     if (period.stoppable_fraction < 1.0) ++r.stopping_guard_periods;
+    sample.stoppable_fraction = period.stoppable_fraction;
     if (period.backup == supervisor::Backup::kObstacleAwareBrake && !period.brake.keeps_floor) {
       ++r.brakes_below_floor;
     }

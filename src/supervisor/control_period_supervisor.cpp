@@ -140,14 +140,14 @@ ControlPeriodSupervisor::ControlPeriodSupervisor(const SupervisorConfig& config,
   const int n = config_.cbmpc.ocp.horizon_steps;
   const auto max_points = static_cast<std::size_t>(config_.cbmpc.ocp.max_obstacles);
   known_points_.reserve(max_points);
-  known_too_close_.reserve(max_points);
+  known_kinds_.reserve(max_points);
   accepted_plan_.reserve(n);
   candidate_.reserve(n);
   zero_slack_.assign(n, 0.0);
   check_data_.reference.assign(n + 1, State::Zero());
   check_data_.obstacles.reserve(max_points);
   check_data_.barrier_floor.reserve(max_points);
-  check_data_.too_close.reserve(max_points);
+  check_data_.point_kinds.reserve(max_points);
   check_data_.row_face = config_.cbmpc.ocp.row_face;
   result_.message.reserve(256);
 }
@@ -161,7 +161,7 @@ void ControlPeriodSupervisor::setLatencyInjection(const LatencyInjectionSettings
 void ControlPeriodSupervisor::reset() {
   history_ = {Input::Zero(), Input::Zero()};
   known_points_.clear();
-  known_too_close_.clear();
+  known_kinds_.clear();
   accepted_plan_.clear();
   plan_age_ = 0;
   misses_in_a_row_ = 0;
@@ -278,7 +278,7 @@ void ControlPeriodSupervisor::runController(const PeriodInput& in,
     }
   }
   known_points_ = fusion_.obstacles();
-  known_too_close_ = fusion_.obstacleTooClose();
+  known_kinds_ = fusion_.obstacleKinds();
   const Input velocity = in.measured_velocity && in.measured_velocity->allFinite()
                              ? *in.measured_velocity
                              : history_[0];
@@ -305,7 +305,7 @@ void ControlPeriodSupervisor::runController(const PeriodInput& in,
       step.wrench = in.wrench;
       step.velocity = velocity;
       step.obstacles = known_points_;
-      step.too_close = known_too_close_;
+      step.point_kinds = known_kinds_;
       step.applied_history = history_;
       if (steady) step.deadline = deadline;
       const StepResult& r = cbmpc_->step(step);
@@ -402,12 +402,12 @@ bool ControlPeriodSupervisor::shiftedPlanIsSafe() {
     u1 = u;
   }
   check_data_.obstacles = known_points_;
-  check_data_.too_close = known_too_close_;
+  check_data_.point_kinds = known_kinds_;
   check_data_.barrier_floor.resize(known_points_.size());
   const FootprintCbf& cbf = model_.cbf();
   for (std::size_t i = 0; i < known_points_.size(); ++i) {
     check_data_.barrier_floor[i] =
-        restFloor(cbf, known_points_[i], config_.cbmpc.ocp, check_data_.tooClose(i));
+        restFloor(cbf, known_points_[i], config_.cbmpc.ocp, check_data_.kindOf(i));
   }
   check_data_.previous_input = history_[0];
   check_data_.previous_input2 = history_[1];

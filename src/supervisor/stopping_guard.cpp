@@ -18,15 +18,20 @@ constexpr int kSubsteps = 4;
 // Rounding only: a point the walker slides along keeps its h to the last bit or so [m].
 constexpr double kRounding = 1e-9;
 
-// min over t in [0, 1] of max_j (a_j + (b_j - a_j) t): the barrier along a straight substep,
-// whose face values are linear in t. A max of lines is convex; its minimum lies at an end or
-// where two lines cross.
+// A lower bound of the barrier along one substep, exact at its ends: min over t in [0, 1] of
+//   max_j (a_j + (b_j - a_j) t) - 4 bow t (1 - t).
+// The face values are linear along the chord from a (start) to b (end); the point's true path
+// is an arc off the chord by at most 4 bow t (1 - t) at chord fraction t (bow: its largest
+// offset, at the middle), which is zero at both ends, where the pose is exact. A max of lines
+// minus a convex parabola is convex; its minimum lies at an end, where two lines cross, or
+// where one line's own parabola is lowest.
 double minAlongSubstep(const std::array<double, kFaceCount>& a,
-                       const std::array<double, kFaceCount>& b) {
+                       const std::array<double, kFaceCount>& b, double bow) {
+  const double curvature = 4.0 * bow;
   const auto at = [&](double t) {
     double h = -HUGE_VAL;
     for (int j = 0; j < kFaceCount; ++j) h = std::max(h, a[j] + (b[j] - a[j]) * t);
-    return h;
+    return h - curvature * t * (1.0 - t);
   };
   double best = std::min(at(0.0), at(1.0));
   for (int j = 0; j < kFaceCount; ++j) {
@@ -34,6 +39,11 @@ double minAlongSubstep(const std::array<double, kFaceCount>& a,
       const double slope = (b[j] - a[j]) - (b[k] - a[k]);
       if (slope == 0.0) continue;
       const double t = (a[k] - a[j]) / slope;
+      if (t > 0.0 && t < 1.0) best = std::min(best, at(t));
+    }
+    if (curvature > 0.0) {
+      // d/dt (a_j + g t - c t (1 - t)) = g - c (1 - 2 t) = 0.
+      const double t = 0.5 * (1.0 - (b[j] - a[j]) / curvature);
       if (t > 0.0 && t < 1.0) best = std::min(best, at(t));
     }
   }
@@ -127,8 +137,12 @@ bool StoppingGuard::stoppable(const Input& from, const Input& command) {
   buildProfile(from, command);
   const double dt = settings_.ocp.step_s / kSubsteps;
   // The body-frame path of a world point over a substep is straight only without rotation;
-  // with it the chord is off the arc by at most rho (w dt)^2 / 8 (rho: the point's distance
-  // from the centre, at most the corner radius plus the reach).
+  // with it the path is an arc about the instantaneous centre of rotation, |v| / |w| from the
+  // body's centre, of radius R <= rho + |v| / |w| (rho: the point's distance from the body's
+  // centre, at most the corner radius plus the reach), turning by phi = |w| dt. The arc stands
+  // off its chord by at most R (1 - cos(phi / 2)) <= R phi^2 / 8 = (rho w^2 + |v| |w|) dt^2 / 8
+  // at the middle, and at chord fraction t by at most 4 t (1 - t) times that over
+  // cos(phi / 2) (minAlongSubstep).
   const double rho = corner_radius_ + r;
   // How far a point can still move relative to the body from each substep on (suffix sums):
   // a point whose barrier stands higher above its floor than that is done.
@@ -147,7 +161,9 @@ bool StoppingGuard::stoppable(const Input& from, const Input& command) {
     const double c = std::cos(mid);
     const double s = std::sin(mid);
     x += dt * State(c * u.x() - s * u.y(), s * u.x() + c * u.y(), u.z());
-    const double bow = rho * (u.z() * dt) * (u.z() * dt) / 8.0;
+    const double turn = std::abs(u.z()) * dt;
+    const double bow = (rho * std::abs(u.z()) + std::hypot(u.x(), u.y())) * std::abs(u.z()) *
+                       dt * dt / (8.0 * std::cos(0.5 * turn));
     const double step = travel_left_[k] - travel_left_[k + 1];
     for (std::size_t i = 0; i < near_.size();) {
       const std::array<double, kFaceCount> after =
@@ -156,9 +172,10 @@ bool StoppingGuard::stoppable(const Input& from, const Input& command) {
       const double h1 = *std::max_element(after.begin(), after.end());
       const double floor = near_floors_[i] - kRounding;
       // Between its ends the barrier dips at most by the substep's travel below the lower end.
-      const double low = std::min(h0, h1) - step <= floor + bow ? minAlongSubstep(before_[i], after)
-                                                                : std::min(h0, h1);
-      if (low - bow < floor) return false;
+      const double low = std::min(h0, h1) - step <= floor + bow
+                             ? minAlongSubstep(before_[i], after, bow)
+                             : std::min(h0, h1);
+      if (low < floor) return false;
       if (h1 - travel_left_[k + 1] > floor + bow) {
         // Out of reach for the rest of the rollout.
         near_[i] = near_.back();

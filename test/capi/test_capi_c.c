@@ -145,7 +145,7 @@ static int check_default_settings(const cbmpc_settings* s) {
          check_scalar("near_end_beam_angle", s->near_end_beam_angle, 0.2618) ||
          check_scalar("effort_term", s->effort_term, CBMPC_PENALTY_REFERENCE_DEVIATION) ||
          check_scalar("jerk_term", s->jerk_term, CBMPC_PENALTY_REFERENCE_DEVIATION) ||
-         check_scalar("yaw_band", s->yaw_band, 2e-4) ||
+         check_scalar("yaw_band", s->yaw_band, 1e-5) ||
          check_scalar("inner_constraint_tolerance", s->inner_constraint_tolerance, 1e-8) ||
          check_scalar("constraint_backoff", s->constraint_backoff, 1e-7) ||
          check_scalar("feasibility_tolerance", s->feasibility_tolerance, 1e-6) ||

@@ -202,7 +202,7 @@ class CtypesTest(unittest.TestCase):
         self.assertEqual(s.near_end_beam_angle, 0.2618)
         self.assertEqual((s.effort_term, s.jerk_term),
                          (CBMPC_PENALTY_REFERENCE_DEVIATION, CBMPC_PENALTY_REFERENCE_DEVIATION))
-        self.assertEqual(s.yaw_band, 2e-4)
+        self.assertEqual(s.yaw_band, 1e-5)
         self.assertEqual((s.inner_constraint_tolerance, s.constraint_backoff,
                           s.feasibility_tolerance, s.relative_cost_tolerance),
                          (1e-8, 1e-7, 1e-6, 5e-8))

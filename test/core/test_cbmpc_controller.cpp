@@ -533,7 +533,7 @@ TEST(CbmpcController, NeverTurnsAgainstTheUsersTorque) {
   // corner (corner_face_margin), and the optimiser, free to yaw, plans to creep forward by
   // turning into the wall: against the user, who turns away from it (tau < 0). That skew froze
   // the walker in gaps 5 cm wider than itself (campaign). With the yaw band every planned yaw
-  // rate lies between 0 and the reference's, widened by ocp.yaw_band (2e-4 rad/s).
+  // rate lies between 0 and the reference's, widened by ocp.yaw_band (1e-5 rad/s).
   const CbmpcSettings s = relaxedSettings();
   const FootprintCbf cbf(s.footprint);
   PointList world = wallOnTheLeft();

@@ -485,16 +485,49 @@ TEST(FootprintCbf, BesideACornerEitherFaceHoldsATooCloseNearEndAtItsSmallerFaceV
   // smaller face.
   iwander_cbmpc::OcpSettings ocp;
   ocp.row_face = iwander_cbmpc::RowFace::kLargestRow;
-  EXPECT_TRUE(eitherFaceHolds(cbf, near_end, ocp, true));
-  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, false));
-  EXPECT_NEAR(restFloor(cbf, near_end, ocp, true), 0.00064, kTol);
-  EXPECT_NEAR(restFloor(cbf, near_end, ocp, false), 0.00077, kTol);
+  EXPECT_TRUE(eitherFaceHolds(cbf, near_end, ocp, iwander_cbmpc::PointKind::kNearEnd));
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, iwander_cbmpc::PointKind::kSample));
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, iwander_cbmpc::PointKind::kNearEnd), 0.00064, kTol);
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, iwander_cbmpc::PointKind::kSample), 0.00077, kTol);
   ocp.near_end_beam_angle = std::atan(1.0);  // pi/4: the larger face only (no tie here)
-  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, true));
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, iwander_cbmpc::PointKind::kNearEnd));
   ocp.near_end_beam_angle = 0.2618;
   ocp.row_face = iwander_cbmpc::RowFace::kLargestValue;
-  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, true));
-  EXPECT_NEAR(restFloor(cbf, near_end, ocp, true), 0.00077, kTol);
+  EXPECT_FALSE(eitherFaceHolds(cbf, near_end, ocp, iwander_cbmpc::PointKind::kNearEnd));
+  EXPECT_NEAR(restFloor(cbf, near_end, ocp, iwander_cbmpc::PointKind::kNearEnd), 0.00077, kTol);
+}
+
+TEST(FootprintCbf, EitherFaceOfItsCornerHoldsASideSurfaceSampleAtAMeasuredPointsFloor) {
+  using iwander_cbmpc::PointKind;
+  const FootprintCbf cbf(FootprintSettings{});
+  iwander_cbmpc::OcpSettings ocp;
+  ocp.row_face = iwander_cbmpc::RowFace::kLargestRow;
+  // A wall 2.1 cm beside the right face, sampled 5.8 cm ahead of the front-right corner: the
+  // front face has the larger value, the right face 2.1 cm < floor 1 cm + corner margin 2 cm.
+  const Point2 wall(0.45 + 0.058, -(0.40 + 0.021));
+  const double floor = restFloor(cbf, wall, ocp, PointKind::kSideSurface);
+  EXPECT_NEAR(floor, 0.01, kTol);  // min(h_0, safety_margin), as for a sample
+  EXPECT_NEAR(restFloor(cbf, wall, ocp, PointKind::kSample), 0.01, kTol);
+  EXPECT_TRUE(eitherFaceHolds(cbf, wall, ocp, PointKind::kSideSurface));
+  EXPECT_FALSE(eitherFaceHolds(cbf, wall, ocp, PointKind::kSample));
+  // Walking on at 0.5 m/s: a sample's row is the front face's, which allows only
+  // gamma (h_front - floor) = 4.8 cm/s; a side-surface sample's is the right face's.
+  const Input forward(0.5, 0.0, 0.0);
+  const auto face = [&](PointKind kind) {
+    return cbf.rowFace(State::Zero(), forward, wall, ocp.cbf_rate, floor, ocp.row_face,
+                       ocp.corner_face_margin, eitherFaceHolds(cbf, wall, ocp, kind));
+  };
+  EXPECT_EQ(face(PointKind::kSample), 0);
+  EXPECT_LT(cbf.row(State::Zero(), forward, wall, 0, ocp.cbf_rate, floor), 0.0);
+  EXPECT_EQ(face(PointKind::kSideSurface), 3);
+  EXPECT_NEAR(cbf.row(State::Zero(), forward, wall, 3, ocp.cbf_rate, floor), 0.011, kTol);
+  // Sliding toward the wall the right face's row still binds: 1.1 cm/s at most.
+  EXPECT_LT(cbf.row(State::Zero(), Input(0.5, -0.02, 0.0), wall, 3, ocp.cbf_rate, floor), 0.0);
+  // Beside a face (one face separates it) there is no corner to choose from; nor with the
+  // paper's face rule.
+  EXPECT_FALSE(eitherFaceHolds(cbf, Point2(0.3, -0.421), ocp, PointKind::kSideSurface));
+  ocp.row_face = iwander_cbmpc::RowFace::kLargestValue;
+  EXPECT_FALSE(eitherFaceHolds(cbf, wall, ocp, PointKind::kSideSurface));
 }
 
 TEST(FootprintCbf, RowFaceAtAMovedPoseReadsTheFacesThere) {

@@ -28,8 +28,9 @@ OcpRecord sampleRecord() {
   for (int k = 0; k < kN; ++k) d.reference_inputs.emplace_back(0.3, 0.01 * k, -0.02);
   d.obstacles.emplace_back(0.45 + 1e-12, 0.4);
   d.obstacles.emplace_back(-1.0 / 7.0, 2.5);
-  d.barrier_floor = {1e-12, 0.01};
-  d.too_close = {1, 0};
+  d.obstacles.emplace_back(0.6, -0.5);
+  d.barrier_floor = {1e-12, 0.01, 0.01};
+  d.point_kinds = {PointKind::kNearEnd, PointKind::kSample, PointKind::kSideSurface};
   for (int k = 0; k < kN; ++k) r.warm.emplace_back(0.25, -0.01, std::sqrt(2.0) * k);
   return r;
 }
@@ -64,7 +65,7 @@ TEST(OcpRecord, RoundTripIsExact) {
     EXPECT_EQ(b.data.obstacles[i], a.data.obstacles[i]);
   }
   EXPECT_EQ(b.data.barrier_floor, a.data.barrier_floor);
-  EXPECT_EQ(b.data.too_close, a.data.too_close);
+  EXPECT_EQ(b.data.point_kinds, a.data.point_kinds);
   EXPECT_EQ(b.warm, a.warm);
   EXPECT_EQ(written(b), written(a));
 }
@@ -75,7 +76,7 @@ TEST(OcpRecord, AnEmptyFloorListReadsBackAsZeroFloors) {
   OcpRecord b;
   std::string error;
   ASSERT_TRUE(read(written(a), b, error)) << error;
-  EXPECT_EQ(b.data.barrier_floor, std::vector<double>(2, 0.0));
+  EXPECT_EQ(b.data.barrier_floor, std::vector<double>(3, 0.0));
 }
 
 // `text` with the token after the line that starts with `key` replaced by `token`.
@@ -87,10 +88,34 @@ std::string withToken(std::string text, const std::string& key, const std::strin
   return text.replace(start, end - start, token);
 }
 
+// The sample record with its side-surface point dropped: what versions 1 and 2 can hold.
+OcpRecord twoPointRecord() {
+  OcpRecord r = sampleRecord();
+  r.data.obstacles.pop_back();
+  r.data.barrier_floor.pop_back();
+  r.data.point_kinds.pop_back();
+  return r;
+}
+
+TEST(OcpRecord, AVersion2RecordReadsItsTooCloseFlagsAsKinds) {
+  std::string text = written(twoPointRecord());
+  text.replace(0, std::string("cbmpc-ocp-record 3").size(), "cbmpc-ocp-record 2");
+  OcpRecord r;
+  std::string error;
+  ASSERT_TRUE(read(text, r, error)) << error;
+  EXPECT_EQ(r.data.point_kinds, twoPointRecord().data.point_kinds);
+  // Version 2 knew no side surfaces: a 2 there is refused.
+  const std::size_t at = text.find(" 9.9999999999999998e-13 1\n");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_FALSE(read(text.replace(at, std::string(" 9.9999999999999998e-13 1").size(),
+                                 " 9.9999999999999998e-13 2"),
+                    r, error));
+}
+
 TEST(OcpRecord, AVersion1RecordReadsWithoutTooCloseFlags) {
   // Version 1 wrote "x y floor" per obstacle and no flag: every point reads as measured.
-  std::string text = written(sampleRecord());
-  text.replace(0, std::string("cbmpc-ocp-record 2").size(), "cbmpc-ocp-record 1");
+  std::string text = written(twoPointRecord());
+  text.replace(0, std::string("cbmpc-ocp-record 3").size(), "cbmpc-ocp-record 1");
   const std::size_t obstacles = text.find("\nobstacles 2\n");
   ASSERT_NE(obstacles, std::string::npos);
   std::size_t line = obstacles + std::string("\nobstacles 2\n").size();
@@ -103,9 +128,9 @@ TEST(OcpRecord, AVersion1RecordReadsWithoutTooCloseFlags) {
   OcpRecord r;
   std::string error;
   ASSERT_TRUE(read(text, r, error)) << error;
-  EXPECT_TRUE(r.data.too_close.empty());
-  EXPECT_EQ(r.data.barrier_floor, sampleRecord().data.barrier_floor);
-  EXPECT_FALSE(r.data.tooClose(0));
+  EXPECT_TRUE(r.data.point_kinds.empty());
+  EXPECT_EQ(r.data.barrier_floor, twoPointRecord().data.barrier_floor);
+  EXPECT_EQ(r.data.kindOf(0), PointKind::kSample);
 }
 
 TEST(OcpRecord, MalformedRecordsAreRefusedWithAReason) {
@@ -123,14 +148,17 @@ TEST(OcpRecord, MalformedRecordsAreRefusedWithAReason) {
   EXPECT_TRUE(refused(good.substr(0, good.size() / 2)));       // truncated
   EXPECT_TRUE(refused(good.substr(0, good.rfind("end"))));     // no end
   std::string v = good;
-  v.replace(0, std::string("cbmpc-ocp-record 2").size(), "cbmpc-ocp-record 3");
+  v.replace(0, std::string("cbmpc-ocp-record 3").size(), "cbmpc-ocp-record 4");
   EXPECT_TRUE(refused(v));                                      // unknown version
-  // The too-close flag of the first obstacle (after its floor 1e-12) must be 0 or 1.
+  // The kind of the first obstacle (after its floor 1e-12) must be 0, 1 or 2.
   std::string flag = good;
   const std::size_t at = flag.find(" 9.9999999999999998e-13 1\n");
   ASSERT_NE(at, std::string::npos) << good;
   EXPECT_TRUE(refused(flag.replace(at, std::string(" 9.9999999999999998e-13 1").size(),
-                                   " 9.9999999999999998e-13 2")));
+                                   " 9.9999999999999998e-13 3")));
+  flag = good;
+  EXPECT_TRUE(refused(flag.replace(at, std::string(" 9.9999999999999998e-13 1").size(),
+                                   " 9.9999999999999998e-13 0.5")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "nan")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "inf")));
   EXPECT_TRUE(refused(withToken(good, "previous_input", "0.2x")));   // trailing junk

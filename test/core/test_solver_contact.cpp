@@ -171,11 +171,11 @@ TEST(SolverContact, NearEndsAtACornerInAGapDoNotHoldTheWalker) {
   StepInput in;
   in.wrench = Wrench(29.0, 2.8, 0.75);  // the user's push in that state
   in.obstacles = record.data.obstacles;
-  in.too_close = record.data.too_close;
+  in.point_kinds = record.data.point_kinds;
   const FootprintCbf cbf(s.footprint);
   int near_corner = 0;
   for (std::size_t i = 0; i < in.obstacles.size(); ++i) {
-    near_corner += eitherFaceHolds(cbf, in.obstacles[i], s.ocp, record.data.tooClose(i));
+    near_corner += eitherFaceHolds(cbf, in.obstacles[i], s.ocp, record.data.kindOf(i));
   }
   EXPECT_GE(near_corner, 2) << "the record should hold near ends that either face may hold";
   double command = 0.0;

@@ -17,6 +17,7 @@
 
 using iwander_cbmpc::FootprintCbf;
 using iwander_cbmpc::Point2;
+using iwander_cbmpc::PointKind;
 using iwander_cbmpc::PointList;
 using iwander_cbmpc::perception::BeamReading;
 using iwander_cbmpc::perception::classifyBeam;
@@ -143,6 +144,16 @@ TEST(FusionSettings, EachInvalidFieldIsReportedUnderItsKey) {
   }
 }
 
+TEST(FusionSettings, TheSafeEnvelopeKeepsTheSideSurfaceToleranceBelowTheSafetyMargin) {
+  FusionSettings settings;
+  EXPECT_TRUE(settings.checkSafeEnvelope(0.01).empty());  // 5 mm < 1 cm
+  settings.side_surface_tolerance = 0.01;
+  const auto outside = settings.checkSafeEnvelope(0.01);
+  ASSERT_EQ(outside.size(), 1u);
+  EXPECT_EQ(outside[0].key, "side_surface_tolerance");
+  EXPECT_TRUE(settings.validate().empty());  // a research setting, not a walker's
+}
+
 TEST(FusionSettings, InfiniteBoxBoundsAreAllowed) {
   FusionSettings settings;
   settings.self_hit_boxes.push_back({{0.0, 0.0, -kInf}, {0.1, 0.1, kInf}});
@@ -235,9 +246,9 @@ TEST(ScanFusion, MinusInfinityIsAnObstacleNextToTheSensor) {
   ASSERT_EQ(obstacles.size(), 2u);
   expectPoint(obstacles[0], 0.45, -0.401);  // and it is the nearest one
   // Each obstacle says whether it is such a near end (the controller's faces depend on it).
-  ASSERT_EQ(fusion.obstacleTooClose().size(), obstacles.size());
-  EXPECT_EQ(fusion.obstacleTooClose()[0], 1);
-  EXPECT_EQ(fusion.obstacleTooClose()[1], 0);
+  ASSERT_EQ(fusion.obstacleKinds().size(), obstacles.size());
+  EXPECT_EQ(fusion.obstacleKinds()[0], PointKind::kNearEnd);
+  EXPECT_EQ(fusion.obstacleKinds()[1], PointKind::kSample);
   // The stopping guard's surface points: the far end, range_min out (the obstacle is somewhere
   // between the two ends), and the measured point; not the near end.
   PointList surface;
@@ -259,6 +270,87 @@ TEST(ScanFusion, ATooCloseNearEndDoesNotHideTheSurfaceBesideIt) {
   bool ahead = false;
   for (const Point2& p : obstacles) ahead = ahead || (std::abs(p.x() - 0.51) < 1e-6 && std::abs(p.y() + 0.40) < 1e-6);
   EXPECT_TRUE(ahead) << obstacles.size() << " obstacles";
+}
+
+// The kind of the point kept 11 cm ahead of the front-right corner and 2.1 cm beside the
+// right face's line, P = (0.56, -0.421), with the other points given added.
+PointKind kindOfCornerSample(const std::vector<Point2>& others, ScanFusion& fusion) {
+  addPoint(fusion, 0.56, -0.421);
+  for (const Point2& q : others) addPoint(fusion, q.x(), q.y());
+  const PointList& obstacles = fusion.obstacles();
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    if ((obstacles[i] - Point2(0.56, -0.421)).norm() < 1e-9) return fusion.obstacleKinds()[i];
+  }
+  ADD_FAILURE() << "P was not kept";
+  return PointKind::kNearEnd;
+}
+
+TEST(ScanFusion, ASampleOfAWallAlongTheSideBeyondACornerIsASideSurface) {
+  ScanFusion fusion{wideSettings()};
+  // The wall runs on along the right face's line; 1.9 cm is within the 5 mm tolerance of 2.1.
+  EXPECT_EQ(kindOfCornerSample({{0.60, -0.421}, {0.64, -0.419}, {0.655, -0.421}}, fusion),
+            PointKind::kSideSurface);
+  // Thinning kept P alone of them: each other point is within voxel_size of it.
+  EXPECT_EQ(fusion.obstacles().size(), 1u);
+}
+
+TEST(ScanFusion, ASampleOfASurfaceReachingTowardTheLaneIsNoSideSurface) {
+  // A door jamb: 6.75 cm from P its surface is 1 cm inside the right face's line, in front of
+  // the walker, and thinning dropped that point for P.
+  ScanFusion jamb{wideSettings()};
+  EXPECT_EQ(kindOfCornerSample({{0.62, -0.39}}, jamb), PointKind::kSample);
+  EXPECT_EQ(jamb.obstacles().size(), 1u);
+  // 1.5 cm beside the line: 6 mm nearer than P, beyond the 5 mm tolerance.
+  ScanFusion skewed{wideSettings()};
+  EXPECT_EQ(kindOfCornerSample({{0.64, -0.415}}, skewed), PointKind::kSample);
+  // The same point farther than voxel_size from P does not count.
+  ScanFusion far{wideSettings()};
+  EXPECT_EQ(kindOfCornerSample({{0.70, -0.39}}, far), PointKind::kSideSurface);
+  // Where a surface may be counts too: the far end (at range_min) of a too-close beam straight
+  // ahead of the front-right LiDAR, (0.51, -0.40), 5.4 cm from P on the right face's line.
+  ScanFusion too_close{FusionSettings()};
+  ASSERT_EQ(too_close.addScan(makeScan(kPi / 2, 0.01, {-kInff}, 0.06, 5.0), kFrontRight),
+            ScanError::kOk);
+  too_close.addScan(makeScan(0.0, 0.01, {0.5f}), MountPose{0.06, -0.421, 0.30, 0.0});
+  const PointList& obstacles = too_close.obstacles();
+  ASSERT_EQ(obstacles.size(), 2u);
+  expectPoint(obstacles[1], 0.56, -0.421, 1e-9);
+  EXPECT_EQ(too_close.obstacleKinds()[0], PointKind::kNearEnd);
+  EXPECT_EQ(too_close.obstacleKinds()[1], PointKind::kSample);
+  // A tolerance of 0.1 m forgives the jamb (tolerance is a setting of its own).
+  FusionSettings loose = wideSettings();
+  loose.side_surface_tolerance = 0.1;
+  ScanFusion forgiving{loose};
+  EXPECT_EQ(kindOfCornerSample({{0.62, -0.39}}, forgiving), PointKind::kSideSurface);
+}
+
+TEST(ScanFusion, OnlyPointsBeyondACornerAreSideSurfaces) {
+  ScanFusion fusion{wideSettings()};
+  // Beside the right face (one face separates it) and ahead of the front face: samples.
+  addPoint(fusion, 0.30, -0.43);
+  addPoint(fusion, 0.60, 0.0);
+  const PointList& obstacles = fusion.obstacles();
+  ASSERT_EQ(obstacles.size(), 2u);
+  EXPECT_EQ(fusion.obstacleKinds()[0], PointKind::kSample);
+  EXPECT_EQ(fusion.obstacleKinds()[1], PointKind::kSample);
+}
+
+TEST(ScanFusion, AWallAlongTheFrontFaceBeyondACornerIsNoSideSurface) {
+  // A straight wall 1.2 cm ahead of the front face, sampled 11 cm to the right of the
+  // front-right corner, (0.462, -0.51): the front face is the smaller one there. The same
+  // wall along the right face, (0.56, -0.412), is a side surface.
+  ScanFusion ahead{wideSettings()};
+  addPoint(ahead, 0.462, -0.51);
+  addPoint(ahead, 0.462, -0.55);
+  addPoint(ahead, 0.462, -0.59);
+  ASSERT_EQ(ahead.obstacles().size(), 1u);
+  EXPECT_EQ(ahead.obstacleKinds()[0], PointKind::kSample);
+  ScanFusion beside{wideSettings()};
+  addPoint(beside, 0.56, -0.412);
+  addPoint(beside, 0.60, -0.412);
+  addPoint(beside, 0.64, -0.412);
+  ASSERT_EQ(beside.obstacles().size(), 1u);
+  EXPECT_EQ(beside.obstacleKinds()[0], PointKind::kSideSurface);
 }
 
 TEST(ScanFusion, MinusInfinityAtRangeMinWhenAskedForTheLiteralReading) {

@@ -149,6 +149,33 @@ TEST(Campaign, CorridorGapsTheWalkerFitsThroughAreWalkedThrough) {
   }
 }
 
+// Episode 598: a corridor gap 6.6 cm wider than the walker, 3.3 cm a side. Measured points of
+// the wall 2 cm beside the walker's side, just ahead of the front corner where the corner
+// LiDAR's range_min ends, were held by the front face (the side face only from floor +
+// corner_face_margin), so the walker crept at gamma (h_front - floor); the yaw band's 2e-4
+// rad/s against the user added up over the creep into the skew that held it; and the stopping
+// guard cut commands whose rotation bent a substep's path, even where it turned away. It
+// froze 32-45 s there unless side-surface samples take either face, the band is 1e-5 and the
+// guard's arc offset is zero at the substeps' ends. Episodes 695 and 939: blindfolded users
+// backing and turning away from a box corner the walker rested against, frozen 1.3-1.6 s by
+// that guard. A 2 s budget keeps the machine's speed out of it.
+TEST(Campaign, AGapThreeCentimetresASideAndBoxesTurnedAwayFromDoNotFreezeTheWalker) {
+  CampaignSettings settings;
+  settings.seed = 1;
+  settings.only = {598, 695, 939};
+  settings.max_solve_time_s = 2.0;
+  const std::vector<EpisodeOutcome> outcomes = runCampaign(settings);
+  ASSERT_EQ(outcomes.size(), 3u);
+  for (const EpisodeOutcome& o : outcomes) {
+    SCOPED_TRACE("episode " + std::to_string(o.episode.index));
+    EXPECT_EQ(o.cbmpc_stalls.freezes, 0) << "longest " << o.cbmpc_stalls.longest_freeze_s << " s";
+    EXPECT_EQ(o.cbmpc.collisions, 0);
+    EXPECT_GE(o.cbmpc.min_clearance_m, 0.007);
+  }
+  EXPECT_EQ(outcomes[0].episode.kind, WorldKind::kCorridor);
+  EXPECT_TRUE(outcomes[0].cbmpc.reached_goal) << outcomes[0].cbmpc_unreached;
+}
+
 TEST(Campaign, RunRejectsAnEpisodeListedTwiceOrBelowOne) {
   CampaignSettings twice;
   twice.only = {3, 5, 3};

@@ -2,7 +2,10 @@
 // still stop short of a point, and that it leaves alone what cannot bring anything closer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cmath>
+#include <random>
 #include <limits>
 #include <utility>
 
@@ -106,6 +109,91 @@ TEST(StoppingGuard, APointInsideTheMarginAllowsNoApproachAndANonFiniteCommandNot
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(guard.stoppableFraction({}, Input::Zero(), Input(nan, 0.0, 0.0)), 0.0);
   EXPECT_EQ(guard.stoppableFraction({}, Input(nan, 0.0, 0.0), Input::Zero()), 0.0);
+}
+
+TEST(StoppingGuard, TurningAwayFromAPointAtItsFloorIsLeftAlone) {
+  // A point 5 mm ahead of the left half of the front face, (hl + 0.005, 0.3): its barrier is
+  // its floor. Turning left (z > 0) moves it to larger x in the body frame, away from the
+  // face, from the first instant on; the arc's offset from each substep's chord is zero at the
+  // substep's ends, where the pose is exact, so it cannot put the point below its floor there.
+  CbmpcSettings s;
+  StoppingGuard guard(s);
+  const PointList ahead_left{Point2(s.footprint.half_length + 0.005, 0.3)};
+  EXPECT_EQ(guard.stoppableFraction(ahead_left, Input::Zero(), Input(0.0, 0.0, 0.5)), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(ahead_left, Input::Zero(), Input(-0.1, 0.0, 0.3)), 1.0);
+  EXPECT_EQ(guard.stoppableFraction(ahead_left, Input::Zero(), Input(0.0, 0.0, -0.5)), 0.0);
+  // Backing and turning away from a box's corner 7.4 mm ahead of the front-left corner, 4 mm
+  // beside its line (a clutter episode of the campaign): both face values grow.
+  const PointList box_corner{Point2(s.footprint.half_length + 0.0074, s.footprint.half_width + 0.004)};
+  EXPECT_EQ(guard.stoppableFraction(box_corner, Input::Zero(), Input(-0.0585, -0.0103, 0.0328)),
+            1.0);
+}
+
+// The guard's rollout integrated finely (1e-5 s): each channel ramps from `from` toward
+// `command` at its limit for one period, then falls to rest at its limit. The lowest margin
+// barrier - floor of `p` along it, floor min(h_0, safety_margin).
+double finestMargin(const CbmpcSettings& s, const Point2& p, const Input& from,
+                    const Input& command) {
+  const FootprintCbf cbf(s.footprint);
+  const double floor = restFloor(cbf, p, s.ocp);
+  const Eigen::Vector3d& a = s.braking.deceleration;
+  const double dt = 1e-5;
+  Input v = from;
+  State x = State::Zero();
+  double lowest = cbf.barrier(p) - floor;
+  for (double t = 0.0; t < 20.0; t += dt) {
+    bool moving = false;
+    for (int d = 0; d < 3; ++d) {
+      const double target = t < s.ocp.step_s ? command[d] : 0.0;
+      const double change = std::clamp(target - v[d], -a[d] * dt, a[d] * dt);
+      v[d] += change;
+      moving = moving || v[d] != 0.0 || target != 0.0;
+    }
+    const double c = std::cos(x.z() + 0.5 * dt * v.z());
+    const double sn = std::sin(x.z() + 0.5 * dt * v.z());
+    x += dt * State(c * v.x() - sn * v.y(), sn * v.x() + c * v.y(), v.z());
+    lowest = std::min(lowest, cbf.barrier(FootprintCbf::bodyFramePoint(x, p)) - floor);
+    if (!moving && t > s.ocp.step_s) break;
+  }
+  return lowest;
+}
+
+TEST(StoppingGuard, WhatItPassesKeepsTheFloorAlongAFineRollout) {
+  // Random points within 6 cm of the footprint, random velocities and commands (turning up to
+  // 1.5 rad/s): whenever the guard passes the whole command, the finely integrated rollout
+  // keeps the point at its floor, up to the guard's own pose error: its substeps move by the
+  // mean velocity at the midpoint heading, exact for a constant twist and off by microns
+  // while a channel ramps and the base turns (1.7 um at worst here; 5 um allowed).
+  CbmpcSettings s;
+  StoppingGuard guard(s);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const FootprintCbf cbf(s.footprint);
+  int passed = 0;
+  int cut = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Point2 p;
+    do {
+      p = Point2(0.55 * unit(rng), 0.5 * unit(rng));
+    } while (!(cbf.barrier(p) > 0.0 && cbf.clearance(p) < 0.06));
+    const Input from(0.3 * unit(rng), 0.3 * unit(rng), 0.8 * unit(rng));
+    const Input command(0.4 * unit(rng), 0.4 * unit(rng), 1.5 * unit(rng));
+    if (guard.stoppableFraction(PointList{p}, from, command) == 1.0) {
+      ++passed;
+      const double margin = finestMargin(s, p, from, command);
+      worst = std::min(worst, margin);
+      EXPECT_GE(margin, -5e-6)
+          << "point (" << p.x() << ", " << p.y() << "), from " << from.transpose()
+          << ", command " << command.transpose();
+    } else {
+      ++cut;
+    }
+  }
+  // Both kinds of case occur, so the check above is not empty.
+  EXPECT_GT(passed, 40);
+  EXPECT_GT(cut, 40);
+  std::printf("fine rollout: %d passed, %d cut, worst margin %.3g m\n", passed, cut, worst);
 }
 
 TEST(StoppingGuard, ACornerSweptThroughAPointBetweenSubstepsIsCaught) {

@@ -70,7 +70,7 @@ def main():
     with open(os.path.join(one, "timeseries", trials[0]["trial_id"] + ".csv")) as f:
         header = f.readline().strip()
     if header != ("t,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,fx,fy,tau,clearance,slack,"
-                  "active_faces,solve_ms,fallback"):
+                  "active_faces,solve_ms,fallback,guard"):
         fail(f"time series header: {header}")
 
     # Reproducibility: 1 vs 2 jobs, row by row, trials cut by the clock excepted.

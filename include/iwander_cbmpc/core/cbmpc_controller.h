@@ -38,9 +38,9 @@ struct StepInput {
   Wrench wrench = Wrench::Zero();        ///< user wrench on the base [N, N, N m]
   Input velocity = Input::Zero();        ///< measured base velocity, body frame [m/s, m/s, rad/s]
   PointList obstacles;                   ///< at most ocp.max_obstacles points [m]
-  /// Empty, or one entry per obstacle: 1 where it is a too-close near end
-  /// (perception::ScanFusion::tooClose(); OcpData::too_close).
-  std::vector<std::uint8_t> too_close;
+  /// Empty (all measured samples), or what each obstacle stands for
+  /// (perception::ScanFusion::obstacleKinds(); OcpData::point_kinds).
+  PointKinds point_kinds;
   /// The last two commands the motors got (u_{-1}, u_{-2}), when the caller keeps the command
   /// history (supervisor/): then it is the only one, and a history other than the controller's
   /// own last command drops the warm start. Unset: the controller's own history.
@@ -117,6 +117,7 @@ class CbmpcController {
   void brakeOnInvalidInput(const Input& previous, const Input& previous2);
   // Writes why the points are unusable into message_buffer_; false if they are usable.
   bool invalidObstacles(const PointList& points);
+  bool invalidPointKinds(const PointKinds& kinds);
   void fillGeometry();
   void setMessage(const char* format, ...) __attribute__((format(printf, 2, 3)));
   /// Whether this step's reference starts its yaw rate from the model's own state

@@ -45,7 +45,11 @@
 // beam at angle a from the line of the face the walker slides along lies range_min sin(a)
 // beside that line (1.55 cm for 6 cm and 15 deg); a beam closer to the line keeps the larger
 // face and stops the slide. Without the angle the walker slid past clutter with 0.2 mm to
-// spare (campaign). Measured points keep the margin rule and the floor min(h_0, safety_margin).
+// spare (campaign). Measured points keep the margin rule and the floor min(h_0, safety_margin),
+// except a side-surface sample (perception/scan_fusion.h: the unthinned surface within a voxel
+// of it runs no nearer to the corner's side face than it does), which either face of its
+// corner may hold from that floor: the margin is for a surface reaching from the sample across
+// the larger face, which the fusion has ruled out there.
 #pragma once
 
 #include <array>
@@ -127,16 +131,19 @@ class FootprintCbf {
   std::array<double, kFaceCount> offsets_;
 };
 
-/// Whether step() lets either face of its corner hold the start-frame point p: a too-close near
-/// end (too_close) besideCorner(p, ocp.corner_face_margin, ocp.near_end_beam_angle), with
-/// ocp.row_face kLargestRow.
+/// Whether step() lets either face of its corner hold the start-frame point p (ocp.row_face
+/// kLargestRow only): a too-close near end besideCorner(p, ocp.corner_face_margin,
+/// ocp.near_end_beam_angle), or a side-surface sample anywhere beyond a corner (then without
+/// corner_face_margin over the floor: the surface it samples does not reach across the larger
+/// face, the reason for that margin).
 bool eitherFaceHolds(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
-                     bool too_close);
+                     PointKind kind);
 
-/// The floor step() gives the start-frame point p: cbf.barrierFloor(p) with ocp.safety_margin
-/// and eitherFaceHolds(). One rule for the controller, the supervisor's exact check, its
+/// The floor step() gives the start-frame point p: cbf.barrierFloor(p) with ocp.safety_margin,
+/// either_face for a near end that eitherFaceHolds() (a side-surface sample keeps the floor of
+/// a measured point). One rule for the controller, the supervisor's exact check, its
 /// obstacle-aware brake and its stopping guard (the last two see measured points only).
 double restFloor(const FootprintCbf& cbf, const Point2& p, const OcpSettings& ocp,
-                 bool too_close = false);
+                 PointKind kind = PointKind::kSample);
 
 }  // namespace iwander_cbmpc

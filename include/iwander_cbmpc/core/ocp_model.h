@@ -60,13 +60,16 @@ struct OcpData {
   double yaw_band = -1.0;
   std::vector<double> yaw_rate_reference;
 
-  /// 1 where obstacles[i] is a too-close near end (perception/scan_fusion.h: something within
-  /// a LiDAR's range_min along a beam, placed 1 mm from the sensor); same length as obstacles,
-  /// or empty for none. Near a corner either face holds such a point (footprint_cbf.h).
-  std::vector<std::uint8_t> too_close;
+  /// What each of obstacles[i] stands for (perception/scan_fusion.h): a measured sample, a
+  /// too-close near end (something within a LiDAR's range_min along a beam, placed 1 mm from
+  /// the sensor) or a side-surface sample; same length as obstacles, or empty: all samples.
+  /// Beyond a corner the kind decides which faces may hold the point (footprint_cbf.h).
+  PointKinds point_kinds;
 
   double floorOf(std::size_t i) const { return barrier_floor.empty() ? 0.0 : barrier_floor[i]; }
-  bool tooClose(std::size_t i) const { return !too_close.empty() && too_close[i] != 0; }
+  PointKind kindOf(std::size_t i) const {
+    return point_kinds.empty() ? PointKind::kSample : point_kinds[i];
+  }
 };
 
 /// The reference of the deviation terms from the admittance model's N velocities at steps

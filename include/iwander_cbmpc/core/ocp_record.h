@@ -3,7 +3,7 @@
 // pins the failure's mechanism, or by a person with a debugger. Numbers are written with 17
 // significant digits, so a record read back is the same instance bit for bit.
 //
-//   cbmpc-ocp-record 2
+//   cbmpc-ocp-record 3
 //   horizon N
 //   reference   N+1 lines: x y theta
 //   previous_input vx vy wz
@@ -14,7 +14,8 @@
 //   yaw_band B
 //   yaw_rate_reference  N numbers on one line
 //   reference_inputs M  then M lines: vx vy wz   (M = 0 or N)
-//   obstacles P  then P lines: x y floor too_close(0|1)   (version 1: x y floor, no flag)
+//   obstacles P  then P lines: x y floor kind   (kind: 0 sample, 1 too-close near end, 2 side
+//                             surface; version 2: 0|1 only; version 1: x y floor, no kind)
 //   warm  N lines: vx vy wz
 //   end
 //

@@ -116,8 +116,13 @@ struct OcpSettings {
   /// against the user's torque, into a heading at which a gap 5 cm wider than the walker no
   /// longer fits: it froze there with two opposite corners at the walls (campaign). The
   /// walker may turn with the user, slower or not at all, never against them beyond the band.
-  /// The solver benchmark's problem has no such bound, as its definition requires.
-  double yaw_band = 2e-4;
+  /// The band is small because it adds up: creeping 50 s through a gap 6.6 cm wider than the
+  /// walker, a plan that spent 2e-4 rad/s of it against the user's torque to keep a front
+  /// corner off the wall turned the walker 0.5 deg into the skew that held it there (campaign).
+  /// Not 0: with the yaw rate fixed where the reference's is 0, the working set cycled once
+  /// in the same gap. The solver benchmark's problem has no such bound, as its definition
+  /// requires.
+  double yaw_band = 1e-5;
 };
 
 /// How the OCP is solved (NLopt LD_SLSQP inside a checked working-set loop). Not in the paper.

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 namespace iwander_cbmpc {
@@ -18,5 +19,15 @@ using Wrench = Eigen::Vector3d;
 using StateTrajectory = std::vector<State>;
 using InputSequence = std::vector<Input>;
 using PointList = std::vector<Point2, Eigen::aligned_allocator<Point2>>;
+
+/// What an obstacle point handed to the controller stands for (perception/scan_fusion.h); the
+/// controller's face rule beyond a footprint corner depends on it (core/footprint_cbf.h).
+enum class PointKind : std::uint8_t {
+  kSample = 0,       ///< a measured return: a thinned sample of a surface
+  kNearEnd = 1,      ///< a too-close near end: something within a LiDAR's range_min on a beam
+  kSideSurface = 2,  ///< a measured return beyond a corner whose surface nearby runs no nearer
+                     ///< to the line of the corner's smaller face than the point itself
+};
+using PointKinds = std::vector<PointKind>;
 
 }  // namespace iwander_cbmpc

@@ -40,6 +40,21 @@
 // N_obs nearest. Nearest-only let one surface take every slot: in the campaign a box 2.5 cm
 // ahead filled all 20 (near thinning keeps its points 1 cm apart) while the walker slid
 // sideways at 0.37 m/s toward a second box that entered the set 3 cm away, too late to stop.
+//
+// Each point handed over has a kind (core/types.h PointKind): a too-close near end, a measured
+// sample, or a side-surface sample: a measured point beyond a corner of the footprint (two
+// faces separate it) whose smaller face there is a side face (left or right), such that every
+// surface point (surfacePoints(), unthinned) within voxel_size of it lies at least as far
+// beyond that side face as the point itself, less side_surface_tolerance. Thinning keeps one
+// point of a surface per voxel_size; a sample's kind says whether the surface it stands for
+// reaches nearer to the side face's line nearby (a door jamb whose edge lies in front of the
+// walker) or runs along it (a wall beside the walker). The controller lets either face of the
+// corner hold a side-surface sample (core/footprint_cbf.h), so that the walker walks on beside
+// a wall 2 cm from its side instead of creeping at gamma times its distance ahead. Not the
+// front or back face: a wall across the front is one the walker slides along sideways, and
+// there the same rule lifted the side face's cap on the slide; walkers then slid along a
+// door's wall at the user's full 0.5 m/s and blindfolded users passed the opening (campaign:
+// 156 instead of 171 of 173 doorways reached).
 #pragma once
 
 #include <array>
@@ -48,6 +63,7 @@
 #include <utility>
 #include <vector>
 
+#include "iwander_cbmpc/core/footprint_cbf.h"
 #include "iwander_cbmpc/core/settings.h"
 #include "iwander_cbmpc/core/settings_fields.h"
 #include "iwander_cbmpc/core/types.h"
@@ -125,6 +141,13 @@ struct FusionSettings {
   /// angle keeps the fan, so the corner cannot move toward any direction the sensor called
   /// too close.
   double too_close_angular_spacing = 0.26;
+  /// A measured point beyond a footprint corner is a side-surface sample (file comment) when
+  /// no surface point within voxel_size of it lies nearer than this to the smaller face's line
+  /// than it does [m]. Not in the paper. Less than ocp.safety_margin, so that a neighbour
+  /// stays outside the footprint while the sample rests at its floor on that face: 5 mm, the
+  /// half margin, covers the simulated LiDAR's range noise (1 cm) on beams 20 deg or less
+  /// from a wall beside the walker, the beams that reach past range_min there.
+  double side_surface_tolerance = 0.005;
   /// A scan with more beams than this is rejected whole [-]. Not in the paper: its LiDARs have
   /// 1081 (270 deg at 0.25 deg); a scan of a million beams would take the control period.
   int max_beams = 4096;
@@ -132,6 +155,10 @@ struct FusionSettings {
   /// Every violated bound, keys as in core/settings.h ("voxel_size", "self_hit_boxes[1].max[2]"):
   /// the ranges of fusionSettingsFields(), then max_points, the footprint and the boxes.
   std::vector<SettingsViolation> validate() const;
+  /// The bounds a walker with a person in it needs beyond validate() (core/safe_envelope.h):
+  /// side_surface_tolerance below the controller's safety margin, else a neighbour of a
+  /// side-surface sample resting at its floor could lie inside the footprint.
+  std::vector<SettingsViolation> checkSafeEnvelope(double safety_margin) const;
 };
 
 /// The field table of FusionSettings' scalars (core/settings_fields.h), keys as the node's
@@ -226,10 +253,9 @@ class ScanFusion {
   /// nearest facing each side, then the nearest of the rest. Thinning runs here, and only when
   /// points were added since the last call.
   const PointList& obstacles();
-  /// One entry per point of the last obstacles(): 1 where it is a too-close near end (see the
-  /// file comment), which the controller may hold on either face of a corner
-  /// (core/footprint_cbf.h).
-  const std::vector<std::uint8_t>& obstacleTooClose() const { return obstacle_too_close_; }
+  /// One entry per point of the last obstacles(): what it stands for (the file comment; the
+  /// controller's face rule beyond a corner depends on it, core/footprint_cbf.h).
+  const PointKinds& obstacleKinds() const { return obstacle_kinds_; }
 
   /// Every point that entered thinning (valid, self hits removed), base frame [m]: for RViz.
   const PointList& fused() const { return fused_; }
@@ -264,6 +290,8 @@ class ScanFusion {
   /// (which took a fifth of the fusion time).
   double clearanceRank(const Point2& p) const;
   void thin();
+  /// Whether the measured point p is a side-surface sample (the file comment).
+  bool isSideSurfaceSample(const Point2& p, const FootprintCbf& cbf) const;
 
   FusionSettings settings_;
   std::unique_ptr<VoxelBinner> binner_;
@@ -286,7 +314,7 @@ class ScanFusion {
   std::vector<int> spaced_side_;          ///< its side (argmax face)
   std::vector<std::uint8_t> selected_;    ///< per spaced point: handed to the controller
   PointList obstacles_;
-  std::vector<std::uint8_t> obstacle_too_close_;  // parallel to obstacles_
+  PointKinds obstacle_kinds_;  // parallel to obstacles_
   bool thinned_ = true;
   double oldest_stamp_s_;
   int scans_since_clear_ = 0;

@@ -92,6 +92,8 @@ struct CampaignSettings {
   std::vector<int> only;
   int jobs = 2;
   double timeout_s = 90.0;
+  /// The CB-MPC's settings in every trial; max_solve_time_s below replaces their budget.
+  CbmpcSettings cbmpc;
   double max_solve_time_s = 0.05;  ///< the controller's budget
   /// Seeded solve latency in every CB-MPC trial (supervisor/solve_latency_injection.h); off
   /// unless its probability is > 0. Each episode mixes its own seed in.

@@ -68,6 +68,8 @@ struct TrialSample {
   double solve_time_ms = 0.0;           ///< of the controller step in force (AC: 0)
   bool fallback = false;                ///< CB-MPC braked in the step in force
   bool deadline_missed = false;         ///< the supervisor's backup was in force
+  /// The fraction of the CB-MPC's command the stopping guard let through (1: all of it; AC: 1).
+  double stoppable_fraction = 1.0;
 };
 
 struct TrialResult {
@@ -100,7 +102,8 @@ perception::FusionSettings trialFusionSettings(const CbmpcSettings& cbmpc, const
 TrialResult runTrial(const WorldFile& world, const TrialSettings& settings);
 
 /// The 40 Hz time series of `samples` as CSV with a header line: t, x, y, theta, vx, vy, omega,
-/// cmd_vx, cmd_vy, cmd_omega, fx, fy, tau, clearance, slack, active_faces, solve_ms, fallback.
+/// cmd_vx, cmd_vy, cmd_omega, fx, fy, tau, clearance, slack, active_faces, solve_ms, fallback,
+/// guard (TrialSample::stoppable_fraction).
 /// Returns false when the file cannot be written.
 bool writeSamplesCsv(const std::string& path, const std::vector<TrialSample>& samples);
 

@@ -217,7 +217,7 @@ class ControlPeriodSupervisor {
 
   std::array<Input, 2> history_{{Input::Zero(), Input::Zero()}};  ///< u_{-1}, u_{-2}
   PointList known_points_;   ///< the last points seen, in the base frame now
-  std::vector<std::uint8_t> known_too_close_;  ///< per known point: a too-close near end
+  PointKinds known_kinds_;  ///< per known point: what it stands for
   InputSequence accepted_plan_;  ///< the last CB-MPC plan put in force (empty: none)
   int plan_age_ = 0;             ///< periods since accepted_plan_ was made
   int misses_in_a_row_ = 0;

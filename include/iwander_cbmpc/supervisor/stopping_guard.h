@@ -13,8 +13,13 @@
 // exact mean velocity of each. It checks every surface point of the period, unthinned
 // (perception::ScanFusion::surfacePoints), against the OCP's floor min(h_0, ocp.safety_margin),
 // and between substeps too: the face values are linear along a straight substep, so the
-// barrier's minimum over it is found exactly (rotation bends the path by at most
-// rho (w dt)^2 / 8, subtracted). It hands back s = 1 if that keeps every floor, else the s a
+// barrier's minimum over it is found exactly; where the base turns, less the arc's offset from
+// that chord, which is zero at the substep's ends (the poses there are exact) and largest in
+// its middle. (Subtracted whole at the ends too, the offset cut to zero every turn away from a
+// point resting at its floor: the walker froze 1-2 s beside boxes it was turning from.) The
+// substeps move by the mean velocity at the midpoint heading: exact for a constant twist, off
+// by microns while a channel ramps and the base turns (at most 1.7 um against a fine
+// integration of 400 random rollouts, test_stopping_guard). It hands back s = 1 if that keeps every floor, else the s a
 // bisection to 1/64 finds (only an s it checked; 0 when none keeps them: then the base is
 // already moving toward something faster than it can stop, and the strongest stop it can
 // command is 0).
