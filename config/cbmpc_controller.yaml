@@ -65,7 +65,7 @@ lidar_rear_left_frame: lidar_rear_left
 #   near_spacing: 0.01                   # [m] (0, inf) (not in paper): spacing of the points within near_distance
 #   points_per_side: 4                   # [points] [0, 10000] (not in paper): of the controller's points, this many go first to each side's nearest
 #   too_close_angular_spacing: 0.26      # [rad] (0, 3.141592653589793] (not in paper): too-close near ends of one sensor kept one per this angle
-#   side_surface_tolerance: 0.005        # [m] [0, inf) (not in paper): beyond a corner: surface within voxel_size this much nearer to the smaller face
+#   side_surface_tolerance: 0.005        # [m] [0, inf) (not in paper): beyond a corner: surface within voxel_size this much nearer to the side face
 #   max_beams: 4096                      # [beams] [1, 65536] (not in paper): a scan with more beams is rejected whole
 # watchdog:
 #   scan_timeout_s: 0.1                  # [s] (0, inf) (not in paper): a scan older than this (receipt or stamp) is stale

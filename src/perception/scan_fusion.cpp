@@ -105,7 +105,7 @@ const std::vector<SettingsField<FusionSettings>>& fusionSettingsFields() {
        IWANDER_FIELD_SCALAR(S, too_close_angular_spacing)},
       {nonNegativeField("side_surface_tolerance", 1, "m", "-", "not in paper",
                         "beyond a corner: surface within voxel_size this much nearer to the "
-                        "smaller face"),
+                        "side face"),
        IWANDER_FIELD_SCALAR(S, side_surface_tolerance)},
       {integerField("max_beams", 1, kMaxBeamsLimit, "beams", "-", "not in paper",
                     "a scan with more beams is rejected whole"),
